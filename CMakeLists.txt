@@ -1,0 +1,30 @@
+# Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+cmake_minimum_required(VERSION 3.22)
+project(regcal VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(REGCAL_BUILD_TESTS "Build the unit tests" ON)
+option(REGCAL_BUILD_BENCHMARKS "Build the Google Benchmarks" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+
+add_subdirectory(src/regcal)
+if(REGCAL_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Installs what is needed, builds in Release and runs the whole test suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./scripts/install_deps.sh
+./scripts/build.sh
+BUILD_DIR="${REGCAL_BUILD_DIR:-build}"
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)"

@@ -1,0 +1,32 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Point clouds (SPEC §7): PCD (ascii, binary, binary_compressed) and PLY
+// (ascii, binary) through PCL, KITTI .bin (float32 x y z intensity).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace regcal {
+
+struct PointCloud {
+  std::vector<Eigen::Vector3d> xyz;
+  std::vector<float> intensity;  // empty when the file has none
+  std::vector<int> ring;         // empty when the file has none
+  std::vector<int> label;        // empty when the file has none (0 = no region)
+  size_t size() const { return xyz.size(); }
+};
+
+// Reads by content (PCD / PLY header magic), else by extension (.bin).
+// Points with a non-finite coordinate are dropped with one warning naming the
+// file and the count. Throws regcal::Error naming the file when it is missing,
+// truncated, malformed, or holds no finite point.
+PointCloud ReadPointCloud(const std::string& path);
+
+// Binary little-endian PLY with x y z (float) and, when present, intensity,
+// ring and label (int). Written atomically.
+void WritePointCloudPly(const std::string& path, const PointCloud& cloud);
+
+}  // namespace regcal

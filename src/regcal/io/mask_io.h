@@ -1,0 +1,20 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace regcal {
+
+// A mask PNG (nonzero = inside) as 0/255. When `label` > 0 the file is a
+// label image and pixels equal to `label` are inside. Throws regcal::Error
+// naming the file when it is missing or unreadable, when its size differs
+// from `width` x `height` (when those are > 0), or when it is empty.
+cv::Mat1b ReadMask(const std::string& path, int width, int height, int label = 0);
+// 8-bit PNG, written atomically.
+void WriteMaskPng(const std::string& path, const cv::Mat1b& mask);
+// Any image (8-bit, 1 or 3 channels), written atomically; format by extension.
+void WriteImage(const std::string& path, const cv::Mat& image);
+
+}  // namespace regcal

@@ -1,0 +1,45 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// A scene file loaded into memory: camera, per-frame region pairs (mask and
+// meshed lidar region), initial pose.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "regcal/camera/camera.h"
+#include "regcal/core/rigid3.h"
+#include "regcal/io/scene_io.h"
+#include "regcal/region/lidar_region.h"
+
+namespace regcal {
+
+struct RegionPair {
+  std::string name;
+  cv::Mat1b mask;      // camera size, 0/255
+  LidarRegion lidar;
+};
+
+struct Frame {
+  std::string cloud_path;  // may be empty
+  std::string image_path;  // may be empty
+  std::vector<RegionPair> regions;
+};
+
+struct LoadedScene {
+  SceneFile file;
+  Camera camera;
+  std::optional<Rigid3d> initial_cam_from_lidar;
+  std::vector<Frame> frames;
+};
+
+// Reads every file the scene names; meshes lidar regions given as points.
+// Throws regcal::Error naming the file / region on any problem (missing file,
+// mask size different from the camera's, empty mask, a lidar label with no or
+// fewer than 3 points, ...).
+LoadedScene LoadScene(const std::string& scene_path, const MeshingOptions& meshing);
+
+}  // namespace regcal

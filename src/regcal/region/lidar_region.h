@@ -1,0 +1,71 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Lidar regions become planar meshes (SPEC §3, paper Alg. 1 step 2).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "regcal/region/triangle_mesh.h"
+
+namespace regcal {
+
+// Scan pattern of a spinning lidar as seen in one region: angular steps in
+// radians. Estimated from the points (rings from the `ring` field or from
+// elevation clusters) when not given.
+struct ScanPattern {
+  double azimuth_step = 0.0;    // along a ring
+  double elevation_step = 0.0;  // between neighbouring rings
+  // Elevations (radians) of the sensor's lowest and highest rings when known
+  // (from the whole cloud); a region reaching them may go on outside the
+  // lidar's field of view, so its outline is not extended there.
+  double sensor_min_elevation = -10.0;
+  double sensor_max_elevation = 10.0;
+  bool valid() const { return azimuth_step > 0.0 && elevation_step > 0.0; }
+};
+
+struct MeshingOptions {
+  // RANSAC plane fit: inlier distance (metres) and iterations.
+  double plane_inlier_distance = 0.05;
+  int ransac_iterations = 500;
+  // Fraction of points that must be plane inliers, else the region is refused
+  // as not planar.
+  double min_inlier_fraction = 0.7;
+  // Triangle filter: a triangle is kept when each edge subtends at the sensor
+  // origin at most `alpha_factor` times the region's typical edge angle.
+  double alpha_factor = 2.5;
+  // Extend the outline by half the sampling cell (SPEC §3 shrinkage).
+  bool correct_outline = true;
+  // Optional known scan pattern; estimated from the points when !valid().
+  ScanPattern scan;
+  // Minimum number of points after NaN removal.
+  int min_points = 10;
+};
+
+struct LidarRegion {
+  std::string name;
+  std::vector<Eigen::Vector3d> points;  // inliers of the plane, in the lidar frame
+  std::vector<int> rings;               // per point, or empty when unknown
+  Plane plane;                          // in the lidar frame
+  TriangleMesh mesh;                    // vertices on the plane, in the lidar frame
+  ScanPattern scan;                     // as estimated (zero when not a scan)
+  double plane_rms = 0.0;               // RMS distance of inliers to the plane
+  int input_points = 0;                 // before NaN / outlier removal
+};
+
+// Fits the plane robustly (RANSAC then least squares on inliers), puts the
+// inliers on the plane, triangulates in 2D plane coordinates (Delaunay),
+// drops triangles that bridge gaps, and extends the outline (SPEC §3).
+// `rings` may be empty. Throws regcal::Error naming `name` when the region
+// has too few points, is not planar, or yields no triangles.
+LidarRegion MeshFromPoints(const std::string& name, const std::vector<Eigen::Vector3d>& points,
+                           const std::vector<int>& rings, const MeshingOptions& options);
+
+// A region given directly as a triangle mesh (the paper's synthetic
+// experiments). Checks planarity, fits the plane, projects the vertices on it
+// and orients the faces consistently. Throws regcal::Error naming `name`.
+LidarRegion RegionFromMesh(const std::string& name, const TriangleMesh& mesh);
+
+}  // namespace regcal

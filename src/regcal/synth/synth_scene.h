@@ -1,0 +1,79 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Synthetic scenes whose pose we chose (`regcal synth`): random planar
+// regions in front of a camera, masks rendered exactly, the lidar side as the
+// exact polygon meshes or sampled by a simulated spinning lidar.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "regcal/camera/camera.h"
+#include "regcal/core/rigid3.h"
+#include "regcal/io/cloud_io.h"
+#include "regcal/region/triangle_mesh.h"
+
+namespace regcal {
+
+struct SpinningLidarOptions {
+  int rings = 64;
+  double min_elevation_deg = -25.0;
+  double max_elevation_deg = 15.0;
+  double azimuth_step_deg = 0.2;
+  double range_noise_m = 0.02;  // 1-sigma, Gaussian, along the ray
+  double max_range_m = 120.0;
+};
+
+struct MaskNoiseOptions {
+  int boundary_px = 0;           // > 0 dilates, < 0 erodes by that many pixels
+  double flip_percent = 0.0;     // flips boundary pixels totalling this % of the area
+};
+
+struct SynthOptions {
+  // "pinhole", "pinhole-distorted" (k1 = -0.12, k2 = 0.16, like the bundled
+  // real camera) or a camera JSON path.
+  std::string camera = "pinhole";
+  int width = 1920;
+  int height = 1200;
+  int num_regions = 3;
+  uint64_t seed = 1;
+  double min_distance_m = 3.0;
+  double max_distance_m = 20.0;
+  double max_tilt_deg = 70.0;         // region normal vs the ray to its centre
+  double nonconvex_fraction = 0.5;    // share of regions with non-convex outlines
+  bool allow_overlap = false;         // let regions occlude each other in the image
+  bool scan = false;                  // false: exact meshes; true: spinning lidar
+  SpinningLidarOptions lidar;
+  MaskNoiseOptions mask_noise;
+  double initial_angle_deg = 5.0;     // start rotated this much from the truth
+  double initial_distance_m = 0.3;    // and translated this far, random directions
+  double max_rig_translation_m = 0.5;
+  double max_rig_rotation_deg = 10.0;  // about the nominal x-forward/z-up mounting
+};
+
+struct SynthRegion {
+  std::string name;
+  TriangleMesh mesh;  // lidar frame, exact polygon triangulated
+  Plane plane;        // lidar frame
+  cv::Mat1b mask;     // rendered, with noise when asked
+};
+
+struct SynthScene {
+  Camera camera;
+  Rigid3d cam_from_lidar;          // truth
+  Rigid3d initial_cam_from_lidar;  // perturbed start
+  std::vector<SynthRegion> regions;
+  PointCloud cloud;                // scan mode: labelled points (label k+1 = region k)
+  bool scan = false;
+};
+
+SynthScene GenerateSynthScene(const SynthOptions& options);
+
+// Writes scene.yaml, camera.json, masks/<name>.png, truth.json and either
+// cloud.ply (scan mode, per-point label) or meshes/<name>.ply; atomically.
+void WriteSynthScene(const SynthScene& scene, const std::string& folder);
+
+}  // namespace regcal
