@@ -14,20 +14,9 @@
 #include "regcal/core/rigid3.h"
 #include "regcal/io/scene_io.h"
 #include "regcal/region/lidar_region.h"
+#include "regcal/region/region_pair.h"
 
 namespace regcal {
-
-struct RegionPair {
-  std::string name;
-  cv::Mat1b mask;      // camera size, 0/255
-  LidarRegion lidar;
-};
-
-struct Frame {
-  std::string cloud_path;  // may be empty
-  std::string image_path;  // may be empty
-  std::vector<RegionPair> regions;
-};
 
 struct LoadedScene {
   SceneFile file;

@@ -1,10 +1,109 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
-// The `regcal` command line: parses arguments and calls the library.
+// The `regcal` command line (SPEC §7): parses arguments and calls the library.
+#include <iostream>
+#include <string>
+
 #include <CLI/CLI.hpp>
 
+#include "regcal/core/error.h"
+#include "regcal/io/atomic_file.h"
+#include "regcal/tools/commands.h"
+
 int main(int argc, char** argv) {
+  using namespace regcal;
   CLI::App app{"regcal: target-less lidar-camera calibration from planar regions"};
   app.require_subcommand(1);
+
+  // regcal synth
+  SynthOptions synth;
+  std::string synth_out;
+  std::string lidar_mode = "mesh";
+  std::vector<double> vfov;
+  auto* synth_cmd = app.add_subcommand("synth", "generate a synthetic scene whose pose is known");
+  synth_cmd->add_option("--camera", synth.camera,
+                        "pinhole | pinhole-distorted | a camera JSON file")->capture_default_str();
+  synth_cmd->add_option("--width", synth.width, "image width")->capture_default_str();
+  synth_cmd->add_option("--height", synth.height, "image height")->capture_default_str();
+  synth_cmd->add_option("--regions", synth.num_regions, "number of planar regions")
+      ->capture_default_str();
+  synth_cmd->add_option("--seed", synth.seed, "random seed")->capture_default_str();
+  synth_cmd->add_option("--min-distance", synth.min_distance_m, "m")->capture_default_str();
+  synth_cmd->add_option("--max-distance", synth.max_distance_m, "m")->capture_default_str();
+  synth_cmd->add_option("--max-tilt", synth.max_tilt_deg, "deg, region normal vs view ray")
+      ->capture_default_str();
+  synth_cmd->add_option("--nonconvex-fraction", synth.nonconvex_fraction)->capture_default_str();
+  synth_cmd->add_flag("--allow-overlap", synth.allow_overlap, "let regions occlude each other");
+  synth_cmd->add_option("--lidar", lidar_mode, "mesh (exact polygons) | scan (spinning lidar)")
+      ->check(CLI::IsMember({"mesh", "scan"}))
+      ->capture_default_str();
+  synth_cmd->add_option("--rings", synth.lidar.rings)->capture_default_str();
+  synth_cmd->add_option("--vfov", vfov, "lowest,highest ring elevation (deg)")->delimiter(',')
+      ->expected(2);
+  synth_cmd->add_option("--azimuth-step", synth.lidar.azimuth_step_deg, "deg")
+      ->capture_default_str();
+  synth_cmd->add_option("--range-noise", synth.lidar.range_noise_m, "m, 1 sigma")
+      ->capture_default_str();
+  synth_cmd->add_option("--mask-boundary", synth.mask_noise.boundary_px,
+                        "px; > 0 dilates, < 0 erodes the masks")->capture_default_str();
+  synth_cmd->add_option("--mask-flip-percent", synth.mask_noise.flip_percent,
+                        "flip boundary pixels totalling this % of each region's area")
+      ->capture_default_str();
+  synth_cmd->add_option("--init-angle", synth.initial_angle_deg, "deg")->capture_default_str();
+  synth_cmd->add_option("--init-distance", synth.initial_distance_m, "m")->capture_default_str();
+  synth_cmd->add_option("-o,--output", synth_out, "output folder")->required();
+
+  // regcal calibrate
+  CalibrateCommand calibrate;
+  std::string initial;
+  bool no_outline_correction = false;
+  auto* cal_cmd = app.add_subcommand("calibrate", "estimate cam_from_lidar from region pairs");
+  cal_cmd->add_option("scene", calibrate.scene, "scene YAML (SPEC §7)")->required();
+  cal_cmd->add_option("-o,--output", calibrate.output_dir, "output folder")->required();
+  cal_cmd->add_option("--initial", initial, "calibration file whose cam_from_lidar starts the solve");
+  cal_cmd->add_option("--formulation", calibrate.solve.formulation, "auto | perspective")
+      ->check(CLI::IsMember({"auto", "perspective", "sphere"}))
+      ->capture_default_str();
+  cal_cmd->add_option("--max-iterations", calibrate.solve.max_iterations)->capture_default_str();
+  cal_cmd->add_option("--supersample", calibrate.solve.mask_supersample,
+                      "samples per pixel and axis when undistorting masks")->capture_default_str();
+  cal_cmd->add_flag("--no-outline-correction", no_outline_correction,
+                    "do not extend lidar outlines by half the scan spacing");
+  cal_cmd->add_flag("--allow-degenerate", calibrate.solve.allow_degenerate,
+                    "return a pose even for a degenerate configuration (with a warning)");
+
+  // regcal eval
+  std::string truth_path, calibration_path;
+  auto* eval_cmd = app.add_subcommand("eval", "errors of a calibration against a reference");
+  eval_cmd->add_option("--truth", truth_path, "truth.json or any file with cam_from_lidar")
+      ->required();
+  eval_cmd->add_option("--calibration", calibration_path, "calibration.json")->required();
+
   CLI11_PARSE(app, argc, argv);
-  return 0;
+  InstallInterruptCleanup();
+  try {
+    if (synth_cmd->parsed()) {
+      synth.scan = lidar_mode == "scan";
+      if (vfov.size() == 2) {
+        synth.lidar.min_elevation_deg = vfov[0];
+        synth.lidar.max_elevation_deg = vfov[1];
+      }
+      RunSynth(synth, synth_out, std::cout);
+    } else if (cal_cmd->parsed()) {
+      if (!initial.empty()) calibrate.initial = initial;
+      calibrate.meshing.correct_outline = !no_outline_correction;
+      RunCalibrate(calibrate, std::cout);
+    } else if (eval_cmd->parsed()) {
+      std::cout << RunEval(truth_path, calibration_path) << "\n";
+    }
+  } catch (const SolveError& e) {
+    std::cerr << "regcal: error: " << e.what() << "\n";
+    return kExitSolveFailed;
+  } catch (const Error& e) {
+    std::cerr << "regcal: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "regcal: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  return kExitOk;
 }

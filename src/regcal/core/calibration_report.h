@@ -1,0 +1,48 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// What a calibration produces (written as calibration.json, SPEC §7).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "regcal/core/rigid3.h"
+
+namespace regcal {
+
+struct RegionReport {
+  std::string name;
+  double delta_percent_initial = -1.0;  // < 0 when not computed
+  double delta_percent = -1.0;
+  long long mask_pixels = 0;
+  long long lidar_points = 0;
+  long long triangles = 0;
+  std::vector<double> residual;  // per-moment residuals at the solution
+};
+
+struct SolverReport {
+  std::string formulation;  // "perspective" or "sphere"
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  bool converged = false;
+  double time_ms = 0.0;
+  std::string message;
+};
+
+struct CalibrationReport {
+  Rigid3d cam_from_lidar;
+  Rigid3d initial_cam_from_lidar;
+  // 1-sigma of the rotation about the camera axes (degrees) and of the
+  // translation (metres).
+  Eigen::Vector3d std_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d std_translation_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  SolverReport solver;
+  std::vector<RegionReport> regions;
+  std::vector<std::string> warnings;
+};
+
+}  // namespace regcal

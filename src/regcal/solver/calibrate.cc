@@ -1,0 +1,353 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// The only translation unit of the solver that includes Ceres.
+#include "regcal/solver/calibrate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <ceres/ceres.h>
+#include <opencv2/core.hpp>
+
+#include "regcal/core/error.h"
+#include "regcal/moments/image_moments.h"
+#include "regcal/region/region_render.h"
+#include "regcal/solver/normalization.h"
+#include "regcal/solver/perspective_cost.h"
+
+namespace regcal {
+namespace {
+
+std::string Fmt(double v, int precision = 3) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+struct PreparedRegion {
+  const RegionPair* pair = nullptr;
+  std::string label;  // "region 'wall' (frame 2)"
+  NormalisedMask mask;
+  // Compact outline: vertex positions (lidar frame) and oriented edges.
+  std::vector<Eigen::Vector3d> outline_vertices;
+  std::vector<std::pair<int, int>> outline_edges;
+};
+
+PreparedRegion PrepareRegion(const Camera& camera, const RegionPair& pair, int frame_index,
+                             size_t num_frames, const SolveOptions& options) {
+  PreparedRegion r;
+  r.pair = &pair;
+  r.label = "region '" + pair.name + "'";
+  if (num_frames > 1) r.label += " (frame " + std::to_string(frame_index + 1) + ")";
+  if (pair.lidar.mesh.faces.empty()) {
+    throw Error(r.label + ": the lidar region has no triangles; give at least 3 non-collinear "
+                          "points on the surface");
+  }
+  try {
+    r.mask = NormaliseMask(pair.mask, camera, options.mask_supersample);
+  } catch (const Error& e) {
+    throw Error(r.label + ": " + e.what());
+  }
+  if (r.mask.source_pixels == 0 || r.mask.runs.empty()) {
+    throw Error(r.label + ": the mask is empty (no nonzero pixel); draw the region or drop it");
+  }
+  std::map<int, int> compact;
+  for (const auto& [a, b] : pair.lidar.mesh.BoundaryEdges()) {
+    int ids[2] = {a, b};
+    for (int& id : ids) {
+      auto it = compact.find(id);
+      if (it == compact.end()) {
+        it = compact.emplace(id, static_cast<int>(r.outline_vertices.size())).first;
+        r.outline_vertices.push_back(pair.lidar.mesh.vertices[id]);
+      }
+      id = it->second;
+    }
+    r.outline_edges.emplace_back(ids[0], ids[1]);
+  }
+  return r;
+}
+
+// Viewing angle (degrees) between the region's plane normal and the ray from
+// the camera centre to the region's centroid; 90 = edge-on.
+double ViewingAngleDeg(const LidarRegion& region, const Rigid3d& cam_from_lidar) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& v : region.mesh.vertices) centroid += v;
+  centroid /= static_cast<double>(region.mesh.vertices.size());
+  const Eigen::Vector3d centre = cam_from_lidar.TargetOriginInSource();
+  const Eigen::Vector3d ray = (centroid - centre).normalized();
+  const double c = std::abs(ray.dot(region.plane.normal));
+  return RadToDeg(std::acos(std::min(1.0, c)));
+}
+
+void CheckInFront(const Camera& camera, const PreparedRegion& r, const Rigid3d& cam_from_lidar) {
+  int behind = 0;
+  for (const auto& v : r.pair->lidar.mesh.vertices) {
+    const Eigen::Vector3d p = cam_from_lidar * v;
+    if (!(p.z() > 1e-6)) ++behind;
+  }
+  if (behind > 0) {
+    throw Error(r.label + ": " + std::to_string(behind) + " of " +
+                std::to_string(r.pair->lidar.mesh.vertices.size()) +
+                " lidar mesh vertices are behind the camera at the initial pose; check the "
+                "initial cam_from_lidar (a camera-from-lidar transform, SPEC §2) or drop the "
+                "region");
+  }
+  (void)camera;
+}
+
+}  // namespace
+
+double RegionDeltaPercent(const Camera& camera, const Rigid3d& cam_from_lidar,
+                          const RegionPair& pair) {
+  const cv::Mat1b rendered =
+      RenderRegionMask(camera, cam_from_lidar, pair.lidar.mesh, pair.lidar.plane);
+  const double d = cv::countNonZero(pair.mask);
+  const double p = cv::countNonZero(rendered);
+  if (d + p == 0) return 0.0;
+  cv::Mat1b x;
+  cv::bitwise_xor(pair.mask > 0, rendered > 0, x);
+  return 100.0 * cv::countNonZero(x) / (d + p);
+}
+
+CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& frames,
+                            const Rigid3d& initial_cam_from_lidar, const SolveOptions& options) {
+  const auto start_time = std::chrono::steady_clock::now();
+  std::string formulation = options.formulation;
+  if (formulation == "auto") formulation = camera.IsPerspective() ? "perspective" : "sphere";
+  if (formulation != "perspective") {
+    throw Error("formulation '" + formulation + "' is not available for a " +
+                camera.ModelName() + " camera in this version; use --formulation perspective "
+                "with a pinhole camera");
+  }
+  if (!camera.IsPerspective()) {
+    throw Error("the perspective formulation needs a pinhole camera, not " + camera.ModelName());
+  }
+
+  // 1. Prepare every region: normalised mask, outline of the mesh.
+  std::vector<PreparedRegion> regions;
+  for (size_t f = 0; f < frames.size(); ++f)
+    for (const auto& pair : frames[f].regions)
+      regions.push_back(PrepareRegion(camera, pair, static_cast<int>(f), frames.size(), options));
+  if (regions.empty()) {
+    throw Error("no region pairs to calibrate from; give at least one (better three) planar "
+                "regions seen by both sensors");
+  }
+
+  CalibrationReport report;
+  report.initial_cam_from_lidar = initial_cam_from_lidar;
+  report.solver.formulation = formulation;
+
+  // 2. Geometry checks at the initial pose.
+  for (const auto& r : regions) {
+    CheckInFront(camera, r, initial_cam_from_lidar);
+    const double angle = ViewingAngleDeg(r.pair->lidar, initial_cam_from_lidar);
+    if (angle > options.edge_on_deg && !options.allow_degenerate) {
+      throw SolveError("degenerate configuration: " + r.label + " is seen edge-on (" +
+                       Fmt(angle, 1) + " deg from its normal); its outline carries no depth; "
+                       "drop it or add regions that face the camera");
+    }
+  }
+  if (regions.size() >= 2) {
+    double max_angle = 0;
+    const Eigen::Vector3d n0 = regions[0].pair->lidar.plane.normal;
+    for (const auto& r : regions) {
+      const double c = std::abs(n0.dot(r.pair->lidar.plane.normal));
+      max_angle = std::max(max_angle, RadToDeg(std::acos(std::min(1.0, c))));
+    }
+    if (max_angle < options.parallel_deg) {
+      const std::string msg = "degenerate configuration: all " + std::to_string(regions.size()) +
+                              " regions are parallel (normals within " + Fmt(max_angle, 2) +
+                              " deg); add a region on a plane of another orientation";
+      if (!options.allow_degenerate) throw SolveError(msg);
+      report.warnings.push_back(msg);
+    }
+  }
+
+  // 3. Normalisation: lidar similarity over all outline vertices, image
+  //    similarity over all masks' bounding boxes (SPEC §4).
+  std::vector<Eigen::Vector3d> all_vertices;
+  for (const auto& r : regions)
+    all_vertices.insert(all_vertices.end(), r.outline_vertices.begin(), r.outline_vertices.end());
+  const LidarNormalization n3 = LidarNormalization::Fit(all_vertices);
+  double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
+  for (const auto& r : regions) {
+    min_x = std::min(min_x, r.mask.min_x);
+    max_x = std::max(max_x, r.mask.max_x);
+    min_y = std::min(min_y, r.mask.min_y);
+    max_y = std::max(max_y, r.mask.max_y);
+  }
+  Similarity2 n2;
+  n2.centre = Eigen::Vector2d(0.5 * (min_x + max_x), 0.5 * (min_y + max_y));
+  n2.scale = 1.0 / std::max(max_x - min_x, max_y - min_y);
+
+  // 4. Residual blocks; the pose is R = exp(omega) R0, t' (normalised).
+  const Rigid3d initial_normalised = n3.ToNormalised(initial_cam_from_lidar);
+  auto build_costs = [&](const Eigen::Matrix3d& r0) {
+    std::vector<PerspectiveRegionCost*> costs;
+    for (const auto& r : regions) {
+      std::vector<Eigen::Vector3d> rotated;
+      rotated.reserve(r.outline_vertices.size());
+      for (const auto& v : r.outline_vertices) rotated.push_back(r0 * n3.Apply(v));
+      costs.push_back(new PerspectiveRegionCost(std::move(rotated), r.outline_edges,
+                                                MaskMoments(r.mask, n2), n2));
+    }
+    return costs;
+  };
+
+  double omega[3] = {0, 0, 0};
+  double t_prime[3] = {initial_normalised.translation.x(), initial_normalised.translation.y(),
+                       initial_normalised.translation.z()};
+  const Eigen::Matrix3d r0 = initial_normalised.RotationMatrix();
+  ceres::Problem problem;
+  for (PerspectiveRegionCost* cost : build_costs(r0)) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PerspectiveRegionCost, 16, 3, 3>(cost), nullptr, omega,
+        t_prime);
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.minimizer_type = ceres::TRUST_REGION;
+  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = 1e-14;
+  solver_options.gradient_tolerance = 1e-16;
+  solver_options.parameter_tolerance = 1e-12;
+  solver_options.num_threads = 1;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  {
+    double residuals_ok[16];
+    for (PerspectiveRegionCost* c : build_costs(r0)) {
+      const bool ok = (*c)(omega, t_prime, residuals_ok);
+      delete c;
+      if (!ok) throw Error("a region projects behind the camera at the initial pose");
+    }
+  }
+  ceres::Solve(solver_options, &problem, &summary);
+
+  report.solver.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  report.solver.initial_cost = summary.initial_cost;
+  report.solver.final_cost = summary.final_cost;
+  report.solver.converged = summary.termination_type == ceres::CONVERGENCE;
+  report.solver.message = summary.message;
+  const Eigen::Matrix3d r_final =
+      RotationFromVector(Eigen::Vector3d(omega[0], omega[1], omega[2])) * r0;
+  const Rigid3d final_normalised(r_final, Eigen::Vector3d(t_prime[0], t_prime[1], t_prime[2]));
+  report.cam_from_lidar = n3.FromNormalised(final_normalised);
+
+  if (!report.solver.converged) {
+    throw SolveError("the solve did not converge (" + summary.message + ", " +
+                     std::to_string(report.solver.iterations) +
+                     " iterations); start closer to the truth (initial_cam_from_lidar), raise "
+                     "--max-iterations, or check that masks and lidar regions are paired right");
+  }
+
+  // 5. Linearise again at the solution (R0 = R_final, omega = 0): J^T J gives
+  //    the conditioning and, scaled by the residual variance, the covariance
+  //    of (omega, t'); omega is a rotation vector in the camera frame.
+  double omega0[3] = {0, 0, 0};
+  double t_final[3] = {t_prime[0], t_prime[1], t_prime[2]};
+  ceres::Problem local;
+  std::vector<PerspectiveRegionCost*> final_costs = build_costs(r_final);
+  for (PerspectiveRegionCost* cost : final_costs) {
+    local.AddResidualBlock(new ceres::AutoDiffCostFunction<PerspectiveRegionCost, 16, 3, 3>(cost),
+                           nullptr, omega0, t_final);
+  }
+  double cost = 0;
+  std::vector<double> residuals;
+  ceres::CRSMatrix crs;
+  local.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &residuals, nullptr, &crs);
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row)
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) jac(row, crs.cols[k]) = crs.values[k];
+  const Eigen::Matrix<double, 6, 6> jtj = jac.transpose() * jac;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(jtj);
+  const double max_ev = eig.eigenvalues().maxCoeff();
+  const double min_ev = eig.eigenvalues().minCoeff();
+  const double rcond = max_ev > 0 ? min_ev / max_ev : 0.0;
+  if (!(rcond > options.min_reciprocal_condition)) {
+    const Eigen::Matrix<double, 6, 1> weak = eig.eigenvectors().col(0);
+    std::ostringstream s;
+    s << "degenerate configuration: the regions do not determine the pose (reciprocal condition "
+      << rcond << "; weakest direction: rotation " << weak.head<3>().transpose() << ", translation "
+      << weak.tail<3>().transpose()
+      << "); add regions on planes of other orientations, nearer, or larger";
+    if (!options.allow_degenerate) throw SolveError(s.str());
+    report.warnings.push_back(s.str());
+  }
+
+  // Covariance with Ceres (rank-revealing SVD), scaled by the residual
+  // variance sigma^2 = 2 cost / (m - 6).
+  ceres::Covariance::Options cov_options;
+  cov_options.algorithm_type = ceres::DENSE_SVD;
+  cov_options.null_space_rank = -1;
+  cov_options.min_reciprocal_condition_number = 1e-14;
+  ceres::Covariance covariance(cov_options);
+  std::vector<std::pair<const double*, const double*>> blocks = {
+      {omega0, omega0}, {omega0, t_final}, {t_final, t_final}};
+  Eigen::Matrix<double, 6, 6> cov_normalised = Eigen::Matrix<double, 6, 6>::Zero();
+  if (covariance.Compute(blocks, &local)) {
+    double oo[9], ot[9], tt[9];
+    covariance.GetCovarianceBlock(omega0, omega0, oo);
+    covariance.GetCovarianceBlock(omega0, t_final, ot);
+    covariance.GetCovarianceBlock(t_final, t_final, tt);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        cov_normalised(i, j) = oo[3 * i + j];
+        cov_normalised(i, 3 + j) = ot[3 * i + j];
+        cov_normalised(3 + j, i) = ot[3 * i + j];
+        cov_normalised(3 + i, 3 + j) = tt[3 * i + j];
+      }
+    const int m = crs.num_rows;
+    const double sigma2 = m > 6 ? 2.0 * cost / (m - 6) : 0.0;
+    cov_normalised *= sigma2;
+  } else {
+    report.warnings.push_back("the covariance could not be computed (rank-deficient Jacobian)");
+  }
+  // Physical parameters: rotation vector omega (camera frame) and
+  // t = t'/s3 - exp(omega) R c3, so dt/domega = [R c3]x, dt/dt' = I / s3.
+  Eigen::Matrix<double, 6, 6> jphys = Eigen::Matrix<double, 6, 6>::Zero();
+  jphys.topLeftCorner<3, 3>().setIdentity();
+  jphys.block<3, 3>(3, 0) = Skew(r_final * n3.centre);
+  jphys.block<3, 3>(3, 3) = Eigen::Matrix3d::Identity() / n3.scale;
+  report.covariance = jphys * cov_normalised * jphys.transpose();
+  for (int i = 0; i < 3; ++i) {
+    report.std_rotation_deg[i] = RadToDeg(std::sqrt(std::max(0.0, report.covariance(i, i))));
+    report.std_translation_m[i] = std::sqrt(std::max(0.0, report.covariance(3 + i, 3 + i)));
+  }
+
+  // 6. Per-region report: residuals and overlap before and after.
+  size_t row = 0;
+  for (const auto& r : regions) {
+    RegionReport rr;
+    rr.name = r.pair->name;
+    rr.mask_pixels = r.mask.source_pixels;
+    rr.lidar_points = static_cast<long long>(r.pair->lidar.points.size());
+    rr.triangles = static_cast<long long>(r.pair->lidar.mesh.faces.size());
+    for (int k = 0; k < 16 && row < residuals.size(); ++k) rr.residual.push_back(residuals[row++]);
+    if (options.compute_delta) {
+      rr.delta_percent_initial = RegionDeltaPercent(camera, initial_cam_from_lidar, *r.pair);
+      rr.delta_percent = RegionDeltaPercent(camera, report.cam_from_lidar, *r.pair);
+    }
+    report.regions.push_back(rr);
+  }
+  report.solver.time_ms = std::chrono::duration<double, std::milli>(
+                              std::chrono::steady_clock::now() - start_time)
+                              .count();
+  return report;
+}
+
+}  // namespace regcal

@@ -1,0 +1,50 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// The region-based pose solve (paper Alg. 1, SPEC §4, §5.4): from region
+// pairs of one or more frames and an initial cam_from_lidar, Levenberg-
+// Marquardt on the stacked moment equations of every region.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "regcal/camera/camera.h"
+#include "regcal/core/calibration_report.h"
+#include "regcal/core/rigid3.h"
+#include "regcal/region/region_pair.h"
+
+namespace regcal {
+
+struct SolveOptions {
+  // "auto" (perspective for pinhole), "perspective".
+  std::string formulation = "auto";
+  int max_iterations = 100;
+  // Samples per pixel and axis when a distorted mask is undistorted.
+  int mask_supersample = 2;
+  // Compute the region overlap error delta before and after the solve.
+  bool compute_delta = true;
+  // Return an answer even when the configuration is degenerate.
+  bool allow_degenerate = false;
+  // J^T J (normalised units) whose smallest / largest eigenvalue is below
+  // this is rank-deficient: the pose is not determined by the regions.
+  double min_reciprocal_condition = 1e-10;
+  // A region whose plane is seen at more than this angle from its normal
+  // (at the initial pose) is edge-on.
+  double edge_on_deg = 84.0;
+  // Several regions whose normals all lie within this angle are parallel.
+  double parallel_deg = 2.0;
+};
+
+// Throws regcal::Error for bad input (a region behind the camera, an empty
+// mask, ...) and regcal::SolveError when the solve did not converge or the
+// configuration is degenerate; messages name the region and what to do.
+CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& frames,
+                            const Rigid3d& initial_cam_from_lidar, const SolveOptions& options);
+
+// Region overlap error of SPEC §2 (Domokos et al.):
+//   delta = |D xor P| / (|D| + |P|) * 100 %,
+// with P the mesh rendered on the mask's pixel grid with `cam_from_lidar`.
+double RegionDeltaPercent(const Camera& camera, const Rigid3d& cam_from_lidar,
+                          const RegionPair& pair);
+
+}  // namespace regcal

@@ -1,0 +1,120 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Residuals of one region in the perspective formulation (paper eqs. 7-9,
+// SPEC §4), as a Ceres functor templated on the scalar.
+#pragma once
+
+#include <array>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "regcal/moments/image_moments.h"
+#include "regcal/moments/polynomial_moments.h"
+
+namespace regcal {
+
+// Per-equation scale: integral of |x^p y^q| over the normalised square
+// [-0.5, 0.5]^2, i.e. (0.5^p / (p + 1)) (0.5^q / (q + 1)), so that all 16
+// orders weigh alike.
+inline double PerspectiveMomentScale(int p, int q) {
+  double s = 1.0;
+  for (int i = 0; i < p + q; ++i) s *= 0.5;
+  return s / ((p + 1) * (q + 1));
+}
+
+// r_pq(omega, t') = (R_pq(R, t') - L_pq) / scale_pq, with
+//   R = exp(omega) R0,
+//   R_pq = sum over oriented outline edges (a, b) of the mesh of the signed
+//          moments of the origin triangle (0, N2 pi(R a' + t'), N2 pi(R b' + t')),
+// a' = s3 (a - c3) the normalised lidar vertices. The sum over the outline
+// equals the sum over all mesh triangles by Green's theorem; its sign follows
+// the side from which the camera sees the plane, so it is fixed by the sign
+// of the area term R_00.
+struct PerspectiveRegionCost {
+  // rotated_vertices: R0 * a' for every vertex used by `edges`.
+  PerspectiveRegionCost(std::vector<Eigen::Vector3d> rotated_vertices,
+                        std::vector<std::pair<int, int>> edges, const Moments16& image_moments,
+                        const Similarity2& n2)
+      : vertices_(std::move(rotated_vertices)),
+        edges_(std::move(edges)),
+        target_(image_moments),
+        n2_(n2) {
+    for (int p = 0; p < 4; ++p)
+      for (int q = 0; q < 4; ++q) inv_scale_[4 * p + q] = 1.0 / PerspectiveMomentScale(p, q);
+  }
+
+  template <typename T>
+  bool operator()(const T* omega, const T* t, T* residuals) const {
+    // exp(omega) by Rodrigues, with the first-order form near zero so that
+    // derivatives at omega = 0 are exact.
+    T r[9];
+    AngleAxisToMatrix(omega, r);
+    std::vector<std::array<T, 2>> uv(vertices_.size());
+    for (size_t i = 0; i < vertices_.size(); ++i) {
+      const Eigen::Vector3d& a = vertices_[i];
+      const T x = r[0] * a.x() + r[1] * a.y() + r[2] * a.z() + t[0];
+      const T y = r[3] * a.x() + r[4] * a.y() + r[5] * a.z() + t[1];
+      const T z = r[6] * a.x() + r[7] * a.y() + r[8] * a.z() + t[2];
+      if (!(z > T(1e-9))) return false;  // behind the camera: not a valid step
+      uv[i][0] = n2_.scale * (x / z - n2_.centre.x());
+      uv[i][1] = n2_.scale * (y / z - n2_.centre.y());
+    }
+    T sum[16];
+    for (int k = 0; k < 16; ++k) sum[k] = T(0);
+    T part[16];
+    for (const auto& e : edges_) {
+      OriginTriangleMoments(uv[e.first].data(), uv[e.second].data(), part);
+      for (int k = 0; k < 16; ++k) sum[k] += part[k];
+    }
+    const T sign = sum[0] < T(0) ? T(-1) : T(1);
+    for (int k = 0; k < 16; ++k) residuals[k] = (sign * sum[k] - target_[k]) * inv_scale_[k];
+    return true;
+  }
+
+  // Moments of the projected mesh at a pose (for reports and tests).
+  Moments16 ProjectedMoments(const double* omega, const double* t) const {
+    double res[16];
+    Moments16 m{};
+    if (!(*this)(omega, t, res)) return m;
+    for (int k = 0; k < 16; ++k) m[k] = res[k] / inv_scale_[k] + target_[k];
+    return m;
+  }
+
+ private:
+  template <typename T>
+  static void AngleAxisToMatrix(const T* w, T* r) {
+    const T theta2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    if (theta2 > T(1e-16)) {
+      using std::cos;
+      using std::sin;
+      using std::sqrt;
+      const T theta = sqrt(theta2);
+      const T c = cos(theta), s = sin(theta), k = (T(1) - c) / theta2;
+      const T sx = s / theta;
+      r[0] = c + k * w[0] * w[0];
+      r[1] = k * w[0] * w[1] - sx * w[2];
+      r[2] = k * w[0] * w[2] + sx * w[1];
+      r[3] = k * w[1] * w[0] + sx * w[2];
+      r[4] = c + k * w[1] * w[1];
+      r[5] = k * w[1] * w[2] - sx * w[0];
+      r[6] = k * w[2] * w[0] - sx * w[1];
+      r[7] = k * w[2] * w[1] + sx * w[0];
+      r[8] = c + k * w[2] * w[2];
+    } else {
+      // I + [w]x, exact to first order (the derivative at 0 is [.]x).
+      r[0] = T(1), r[1] = -w[2], r[2] = w[1];
+      r[3] = w[2], r[4] = T(1), r[5] = -w[0];
+      r[6] = -w[1], r[7] = w[0], r[8] = T(1);
+    }
+  }
+
+  std::vector<Eigen::Vector3d> vertices_;
+  std::vector<std::pair<int, int>> edges_;
+  Moments16 target_;
+  Similarity2 n2_;
+  std::array<double, 16> inv_scale_;
+};
+
+}  // namespace regcal

@@ -1,0 +1,68 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/tools/commands.h"
+
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "regcal/core/error.h"
+#include "regcal/io/calibration_io.h"
+#include "regcal/io/scene_loader.h"
+
+namespace regcal {
+
+CalibrationReport RunCalibrate(const CalibrateCommand& command, std::ostream& log) {
+  const LoadedScene scene = LoadScene(command.scene, command.meshing);
+  Rigid3d initial;
+  if (command.initial) {
+    initial = ReadCamFromLidar(*command.initial);
+  } else if (scene.initial_cam_from_lidar) {
+    initial = *scene.initial_cam_from_lidar;
+  } else {
+    throw Error(command.scene +
+                ": no initial pose; add initial_cam_from_lidar to the scene or pass --initial "
+                "INIT.json (a calibration file with cam_from_lidar)");
+  }
+  std::vector<Frame> frames = scene.frames;
+  const CalibrationReport report = Calibrate(scene.camera, frames, initial, command.solve);
+  const std::string out = (std::filesystem::path(command.output_dir) / "calibration.json").string();
+  WriteCalibrationJson(out, report);
+
+  log << std::fixed << std::setprecision(3);
+  log << "regcal: " << report.regions.size() << " regions, " << report.solver.iterations
+      << " iterations, cost " << std::scientific << std::setprecision(3)
+      << report.solver.initial_cost << " -> " << report.solver.final_cost << std::fixed
+      << ", " << std::setprecision(1) << report.solver.time_ms << " ms\n";
+  for (const auto& r : report.regions) {
+    log << "  " << r.name << ": delta " << std::setprecision(2) << r.delta_percent_initial
+        << "% -> " << r.delta_percent << "%\n";
+  }
+  log << "  std dev: rotation " << std::setprecision(4) << report.std_rotation_deg.transpose()
+      << " deg, translation " << report.std_translation_m.transpose() << " m\n";
+  for (const auto& w : report.warnings) log << "  warning: " << w << "\n";
+  log << "  wrote " << out << "\n";
+  return report;
+}
+
+void RunSynth(const SynthOptions& options, const std::string& output_dir, std::ostream& log) {
+  const SynthScene scene = GenerateSynthScene(options);
+  WriteSynthScene(scene, output_dir);
+  log << "regcal: wrote a " << scene.camera.ModelName() << " scene with " << scene.regions.size()
+      << " regions (" << (scene.scan ? "simulated lidar scan" : "exact meshes") << ") to "
+      << output_dir << "\n";
+}
+
+std::string RunEval(const std::string& truth_path, const std::string& calibration_path) {
+  const Rigid3d truth = ReadCamFromLidar(truth_path);
+  const Rigid3d estimate = ReadCamFromLidar(calibration_path);
+  nlohmann::json j;
+  j["rotation_error_deg"] = RotationErrorDeg(estimate, truth);
+  j["translation_error_m"] = TranslationError(estimate, truth);
+  j["centre_error_m"] = CentreError(estimate, truth);
+  return j.dump(2);
+}
+
+}  // namespace regcal

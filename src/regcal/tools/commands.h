@@ -1,0 +1,40 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// The subcommands of the `regcal` binary (SPEC §7), as library functions so
+// that they can be tested; tools/regcal_main.cc only parses arguments.
+#pragma once
+
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+#include "regcal/core/calibration_report.h"
+#include "regcal/region/lidar_region.h"
+#include "regcal/solver/calibrate.h"
+#include "regcal/synth/synth_scene.h"
+
+namespace regcal {
+
+// Exit codes of the binary.
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 1;    // a file, a parameter or a region is unusable
+constexpr int kExitSolveFailed = 3; // no convergence, degenerate configuration
+
+struct CalibrateCommand {
+  std::string scene;                  // scene YAML
+  std::string output_dir;
+  std::optional<std::string> initial; // calibration file overriding the scene's start
+  SolveOptions solve;
+  MeshingOptions meshing;
+};
+
+// Loads the scene, solves, writes OUT/calibration.json; prints a summary.
+CalibrationReport RunCalibrate(const CalibrateCommand& command, std::ostream& log);
+
+// Generates a scene and writes it under `output_dir`; prints a summary.
+void RunSynth(const SynthOptions& options, const std::string& output_dir, std::ostream& log);
+
+// Errors of SPEC §2 between two calibration files, as one JSON object.
+std::string RunEval(const std::string& truth_path, const std::string& calibration_path);
+
+}  // namespace regcal
