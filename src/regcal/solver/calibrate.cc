@@ -16,7 +16,7 @@
 
 #include "regcal/core/error.h"
 #include "regcal/moments/image_moments.h"
-#include "regcal/region/region_render.h"
+#include "regcal/fusion/region_overlap.h"
 #include "regcal/solver/normalization.h"
 #include "regcal/solver/perspective_cost.h"
 
@@ -109,18 +109,6 @@ void CheckInFront(const Camera& camera, const PreparedRegion& r, const Rigid3d& 
 }
 
 }  // namespace
-
-double RegionDeltaPercent(const Camera& camera, const Rigid3d& cam_from_lidar,
-                          const RegionPair& pair) {
-  const cv::Mat1b rendered =
-      RenderRegionMask(camera, cam_from_lidar, pair.lidar.mesh, pair.lidar.plane);
-  const double d = cv::countNonZero(pair.mask);
-  const double p = cv::countNonZero(rendered);
-  if (d + p == 0) return 0.0;
-  cv::Mat1b x;
-  cv::bitwise_xor(pair.mask > 0, rendered > 0, x);
-  return 100.0 * cv::countNonZero(x) / (d + p);
-}
 
 CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& frames,
                             const Rigid3d& initial_cam_from_lidar, const SolveOptions& options) {

@@ -41,10 +41,4 @@ struct SolveOptions {
 CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& frames,
                             const Rigid3d& initial_cam_from_lidar, const SolveOptions& options);
 
-// Region overlap error of SPEC §2 (Domokos et al.):
-//   delta = |D xor P| / (|D| + |P|) * 100 %,
-// with P the mesh rendered on the mask's pixel grid with `cam_from_lidar`.
-double RegionDeltaPercent(const Camera& camera, const Rigid3d& cam_from_lidar,
-                          const RegionPair& pair);
-
 }  // namespace regcal

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs what is needed, builds, and runs regcal's main job on sample data,
+# writing every result under out/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+./scripts/install_deps.sh
+./scripts/build.sh
+BIN="${REGCAL_BUILD_DIR:-build}/bin/regcal"
+OUT=out
+mkdir -p "$OUT"
+
+echo "== 1. A synthetic scene whose pose we chose: distorted 1920x1200 pinhole camera,"
+echo "      3 planar regions sampled by a simulated 64-ring lidar (2 cm range noise)"
+"$BIN" synth --camera pinhole-distorted --regions 3 --seed 7 --lidar scan \
+  --min-distance 5 --max-distance 15 --init-angle 5 --init-distance 0.3 -o "$OUT/synth_scene"
+
+echo "== 2. Calibrate from a start 5 deg and 0.3 m off the truth"
+"$BIN" calibrate "$OUT/synth_scene/scene.yaml" -o "$OUT/synth_calibration"
+
+echo "== 3. Error against the truth (SPEC §2)"
+echo "   start:"
+"$BIN" eval --truth "$OUT/synth_scene/truth.json" --calibration "$OUT/synth_scene/initial.json"
+echo "   result:"
+"$BIN" eval --truth "$OUT/synth_scene/truth.json" \
+  --calibration "$OUT/synth_calibration/calibration.json" | tee "$OUT/synth_eval.json"
+echo "== Results are under $OUT/"

@@ -1,0 +1,138 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Moments on the unit sphere (paper §2.4, eqs. 10-12; SPEC §5.2) for any
+// central camera: with s = ray / |ray| and the 17 monomials
+//   w(s) = s1^l s2^m s3^n,  0 <= l, m, n <= 2,  l + m + n <= 3,
+//   L_k = sum over mask pixels of w(s(u, v)) dOmega(u, v)                (image)
+//   R_k = integral over the mesh of w(Y/|Y|) |n . Y| / |Y|^3 dA,  Y = R X + t  (lidar)
+// Both are integrals over the same patch of the sphere when the pose is right.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "regcal/camera/camera.h"
+
+namespace regcal {
+
+constexpr int kNumSphereMoments = 17;
+using Moments17 = std::array<double, kNumSphereMoments>;
+
+// The exponents (l, m, n) of the 17 monomials, in a fixed order (w = 1 first).
+const std::array<std::array<int, 3>, kNumSphereMoments>& SphereMonomialExponents();
+
+// w(s) for all 17 monomials at a unit vector s.
+template <typename T>
+void SphereMonomials(const T* s, T* w) {
+  T p[3][3];
+  for (int i = 0; i < 3; ++i) {
+    p[i][0] = T(1);
+    p[i][1] = s[i];
+    p[i][2] = s[i] * s[i];
+  }
+  const auto& e = SphereMonomialExponents();
+  for (int k = 0; k < kNumSphereMoments; ++k) w[k] = p[0][e[k][0]] * p[1][e[k][1]] * p[2][e[k][2]];
+}
+
+// Solid angle of the flat triangle (a, b, c) seen from the origin, by the
+// Van Oosterom-Strackee formula
+//   tan(Omega / 2) = a . (b x c) / (|a||b||c| + (a.b)|c| + (a.c)|b| + (b.c)|a|),
+// signed: positive when a, b, c turn counter-clockwise seen from the origin.
+double TriangleSolidAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::Vector3d& c);
+
+// Gauss-Legendre nodes and weights on [0, 1] with n points (1 <= n <= 16).
+struct GaussRule {
+  std::vector<double> nodes, weights;
+};
+const GaussRule& GaussLegendre01(int n);
+
+// A cubature rule over a planar lidar region, fixed in the lidar frame:
+//   integral over the region of f(X) dA  ~=  sum_i weight_i f(point_i),
+// so that the lidar side of eq. (11) at any pose is
+//   R_k(R, t) = sum_i weight_i w(Y_i / |Y_i|) h / |Y_i|^3,   Y_i = R X_i + t,
+// with h = |n . X + n . R^T t| ... = the distance from the camera centre to
+// the region's plane (the same for every point, SPEC §5.2 |n_cam . Y|).
+struct SphereCubature {
+  std::vector<Eigen::Vector3d> points;  // lidar frame
+  std::vector<double> weights;          // area weights (m^2)
+};
+
+// Appends the conical product Gauss rule (Stroud) of the flat triangle
+// (c, a, b) with unit normal n: with X(lambda, mu) = c + lambda (a - c +
+// mu (b - a)),
+//   integral = 2A_n * int_0^1 int_0^1 f(X) lambda dmu dlambda,
+//   2A_n = ((a - c) x (b - c)) . n   (signed: negative for clockwise about n),
+// n_lambda x n_mu Gauss-Legendre points.
+void AppendTriangleCubature(const Eigen::Vector3d& c, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b, const Eigen::Vector3d& n, int n_lambda,
+                            int n_mu, SphereCubature* out);
+
+// Quadrature orders for the triangle (c, a, b), relative to the viewpoint
+// (the camera centre): with d the nearest distance of a vertex to it,
+//   n_lambda = 3 + ceil(8 max(|a - c|, |b - c|) / d),  n_mu = 1 + ceil(8 |b - a| / d).
+// Gauss-Legendre converges geometrically with a rate set by how far the
+// integrand's singularity (the camera centre) is from the segment relative
+// to its length (Bernstein ellipse rho = 2d/L + sqrt(1 + (2d/L)^2)); these
+// orders give about 1e-7 relative accuracy (1e-6 at worst). Returns false when a triangle
+// is too large for 16 points and must be subdivided.
+bool TriangleRuleOrders(const Eigen::Vector3d& c, const Eigen::Vector3d& a,
+                        const Eigen::Vector3d& b, const Eigen::Vector3d& viewpoint, int* n_lambda,
+                        int* n_mu);
+
+// The region's cubature from its outline (SPEC §4 "Cost"): the mesh
+// interior cancels, so the region is the signed fan of its oriented outline
+// edges from the outline's centroid c. Runs of consecutive outline edges are
+// grouped into chords (a_i .. a_j) subtending at most `max_chord_deg` at the
+// viewpoint: the chord's triangle (c, a_i, a_j) takes the Gauss rule, the
+// thin correction triangles (a_i, a_k, a_k+1) between chord and outline a
+// 3-point rule. Triangles that are too large are subdivided.
+SphereCubature BuildSphereCubature(const std::vector<Eigen::Vector3d>& vertices,
+                                   const std::vector<std::pair<int, int>>& outline_edges,
+                                   const Eigen::Vector3d& normal, const Eigen::Vector3d& viewpoint,
+                                   double max_chord_deg = 1.5);
+
+// R_k of the region at the pose (R, t) (R row-major 3x3), for the plane
+// n . X = offset of the lidar frame.
+template <typename T>
+void SphereRegionMoments(const SphereCubature& cubature, const Eigen::Vector3d& n,
+                         double offset, const T* r, const T* t, T* out) {
+  using std::abs;
+  using std::sqrt;
+  // Distance from the camera centre c = -R^T t to the plane: |n . c - offset|.
+  const T rt[3] = {r[0] * t[0] + r[3] * t[1] + r[6] * t[2], r[1] * t[0] + r[4] * t[1] + r[7] * t[2],
+                   r[2] * t[0] + r[5] * t[1] + r[8] * t[2]};
+  const T h = abs(-(n.x() * rt[0] + n.y() * rt[1] + n.z() * rt[2]) - offset);
+  for (int k = 0; k < kNumSphereMoments; ++k) out[k] = T(0);
+  T w[kNumSphereMoments];
+  for (size_t i = 0; i < cubature.points.size(); ++i) {
+    const Eigen::Vector3d& x = cubature.points[i];
+    const T y[3] = {r[0] * x.x() + r[1] * x.y() + r[2] * x.z() + t[0],
+                    r[3] * x.x() + r[4] * x.y() + r[5] * x.z() + t[1],
+                    r[6] * x.x() + r[7] * x.y() + r[8] * x.z() + t[2]};
+    const T r2 = y[0] * y[0] + y[1] * y[1] + y[2] * y[2];
+    const T inv = T(1) / sqrt(r2);
+    const T s[3] = {y[0] * inv, y[1] * inv, y[2] * inv};
+    SphereMonomials(s, w);
+    const T weight = cubature.weights[i] * inv * inv * inv;
+    for (int k = 0; k < kNumSphereMoments; ++k) out[k] += weight * w[k];
+  }
+  for (int k = 0; k < kNumSphereMoments; ++k) out[k] *= h;
+}
+
+// Image side: sum over the mask's pixels of w(s) dOmega, where each pixel's
+// solid angle is that of the spherical quadrilateral of its corner rays (two
+// Van Oosterom-Strackee triangles) and w is taken at its centre ray; pixels
+// on the mask's boundary are split into `boundary_subdivision`^2 sub-pixels.
+// Pixels without a ray (outside the model's valid field) are skipped and
+// counted in *invalid_pixels.
+Moments17 MaskSphereMoments(const cv::Mat1b& mask, const Camera& camera,
+                            int boundary_subdivision = 2, long long* invalid_pixels = nullptr);
+
+}  // namespace regcal

@@ -1,0 +1,155 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/moments/sphere_moments.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+namespace regcal {
+namespace {
+
+constexpr double kPiD = 3.14159265358979323846;
+
+TEST(SphereMoments, SeventeenDistinctMonomials) {
+  const auto& e = SphereMonomialExponents();
+  for (int k = 0; k < kNumSphereMoments; ++k) {
+    EXPECT_LE(e[k][0] + e[k][1] + e[k][2], 3);
+    for (int d = 0; d < 3; ++d) EXPECT_LE(e[k][d], 2);
+    for (int j = 0; j < k; ++j) EXPECT_NE(e[k], e[j]);
+  }
+  EXPECT_EQ(e[0], (std::array<int, 3>{0, 0, 0}));
+}
+
+TEST(SphereMoments, VanOosteromStrackeeOctant) {
+  EXPECT_NEAR(TriangleSolidAngle(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                 Eigen::Vector3d::UnitZ()),
+              kPiD / 2, 1e-14);
+  EXPECT_NEAR(TriangleSolidAngle(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(),
+                                 Eigen::Vector3d::UnitY()),
+              -kPiD / 2, 1e-14);
+}
+
+TEST(SphereMoments, GaussLegendreIntegratesPolynomialsExactly) {
+  for (int n = 1; n <= 16; ++n) {
+    const GaussRule& g = GaussLegendre01(n);
+    for (int p = 0; p <= 2 * n - 1; ++p) {
+      double s = 0;
+      for (int i = 0; i < n; ++i) s += g.weights[i] * std::pow(g.nodes[i], p);
+      EXPECT_NEAR(s, 1.0 / (p + 1), 1e-13) << "n=" << n << " p=" << p;
+    }
+  }
+}
+
+// Oracle for the solid angle (w = 1) of a flat triangle: Van Oosterom-Strackee.
+TEST(SphereMoments, FanTriangleSolidAngleMatchesVanOosteromStrackee) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d centre(3 * u(rng), 3 * u(rng), 4 + 6 * std::abs(u(rng)));
+    const double size = 0.3 + 3 * std::abs(u(rng));
+    Eigen::Vector3d a = centre + size * Eigen::Vector3d(u(rng), u(rng), 0.3 * u(rng));
+    Eigen::Vector3d b = centre + size * Eigen::Vector3d(u(rng), u(rng), 0.3 * u(rng));
+    Eigen::Vector3d c = centre + size * Eigen::Vector3d(u(rng), u(rng), 0.3 * u(rng));
+    Eigen::Vector3d n = (a - c).cross(b - c).normalized();
+    // The region (a, b, c) as its outline, seen from the origin.
+    const std::vector<Eigen::Vector3d> vertices = {a, b, c};
+    const SphereCubature cub =
+        BuildSphereCubature(vertices, {{0, 1}, {1, 2}, {2, 0}}, n, Eigen::Vector3d::Zero());
+    const double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {0, 0, 0};
+    double m[kNumSphereMoments];
+    SphereRegionMoments(cub, n, n.dot(c), r, t, m);
+    const double oracle = std::abs(TriangleSolidAngle(a, b, c));
+    EXPECT_NEAR(m[0], oracle, 2e-6 * oracle + 1e-14) << "trial " << trial;
+  }
+}
+
+TEST(SphereMoments, OutlineCubatureOfAFineMeshMatchesPerTriangleSolidAngles) {
+  // A wavy-outlined disc of 400 outline vertices 6 m away: the chord-grouped
+  // outline cubature reproduces the solid angle (sum of Van Oosterom-
+  // Strackee over the fan) and the higher moments of a 16 x 16 rule per fan
+  // triangle.
+  const Eigen::Vector3d centre(0.5, -0.3, 6.0);
+  const Eigen::Vector3d e1 = Eigen::Vector3d(1, 0, -0.4).normalized();
+  const Eigen::Vector3d n = e1.cross(Eigen::Vector3d(0, 1, 0)).normalized();
+  const Eigen::Vector3d e2 = n.cross(e1);
+  std::vector<Eigen::Vector3d> v;
+  std::vector<std::pair<int, int>> edges;
+  const int count = 400;
+  for (int i = 0; i < count; ++i) {
+    const double phi = 2 * kPiD * i / count;
+    const double radius = 1.5 + 0.02 * ((i % 2) ? 1 : -1) + 0.2 * std::sin(3 * phi);
+    v.push_back(centre + radius * (std::cos(phi) * e1 + std::sin(phi) * e2));
+    edges.emplace_back(i, (i + 1) % count);
+  }
+  const SphereCubature cub = BuildSphereCubature(v, edges, n, Eigen::Vector3d::Zero());
+  EXPECT_LT(cub.points.size(), 6u * count);  // chords keep the rule small
+  const double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {0, 0, 0};
+  double m[kNumSphereMoments];
+  SphereRegionMoments(cub, n, n.dot(centre), r, t, m);
+  double omega = 0;
+  SphereCubature fine;
+  for (const auto& e : edges) {
+    omega += TriangleSolidAngle(centre, v[e.first], v[e.second]);
+    AppendTriangleCubature(centre, v[e.first], v[e.second], n, 16, 4, &fine);
+  }
+  double reference[kNumSphereMoments];
+  SphereRegionMoments(fine, n, n.dot(centre), r, t, reference);
+  EXPECT_NEAR(m[0], std::abs(omega), 1e-7 * std::abs(omega));
+  for (int k = 0; k < kNumSphereMoments; ++k)
+    EXPECT_NEAR(m[k], reference[k], 1e-7 * reference[0]) << "monomial " << k;
+}
+
+TEST(SphereMoments, PinholeMaskSolidAngleIsExact) {
+  // Under a pinhole camera the pixel edges are great circles, so the pixels
+  // of a rectangle add up to the solid angle of its corner rays exactly.
+  const Camera camera = Camera::Pinhole(400, 300, 350, 360, 201, 149);
+  cv::Mat1b mask = cv::Mat1b::zeros(300, 400);
+  mask(cv::Rect(50, 40, 200, 150)).setTo(255);
+  const Moments17 m = MaskSphereMoments(mask, camera);
+  auto ray = [&](double u, double v) {
+    Eigen::Vector3d r;
+    camera.Unproject(Eigen::Vector2d(u, v), &r);
+    return r;
+  };
+  const Eigen::Vector3d c00 = ray(49.5, 39.5), c10 = ray(249.5, 39.5), c11 = ray(249.5, 189.5),
+                        c01 = ray(49.5, 189.5);
+  const double omega =
+      std::abs(TriangleSolidAngle(c00, c10, c11) + TriangleSolidAngle(c00, c11, c01));
+  EXPECT_NEAR(m[0], omega, 1e-10);
+}
+
+TEST(SphereMoments, MaskAndFlatRegionAgree) {
+  // A square at 5 m seen by a pinhole camera: the mask of the pixels whose
+  // centre ray hits it and the fan integral of the square agree up to the
+  // pixelisation of the outline.
+  const Camera camera = Camera::Pinhole(640, 480, 500, 500, 320, 240);
+  const Eigen::Vector3d c(0.3, -0.2, 5.0);
+  // Edges oblique to the pixel grid, so that the pixelisation averages out.
+  const Eigen::Vector3d f1 = Eigen::Vector3d(1, 0, 0.3).normalized(), f2(0, 1, 0);
+  const Eigen::Vector3d e1 = std::cos(0.35) * f1 + std::sin(0.35) * f2;
+  const Eigen::Vector3d e2 = -std::sin(0.35) * f1 + std::cos(0.35) * f2;
+  const Eigen::Vector3d n = e1.cross(e2).normalized();
+  const Eigen::Vector3d corners[4] = {c - e1 - e2, c + e1 - e2, c + e1 + e2, c - e1 + e2};
+  cv::Mat1b mask = cv::Mat1b::zeros(480, 640);
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      Eigen::Vector3d r;
+      camera.Unproject(Eigen::Vector2d(u, v), &r);
+      const double lambda = n.dot(c) / n.dot(r);
+      const Eigen::Vector3d p = lambda * r - c;
+      if (std::abs(p.dot(e1)) <= 1 && std::abs(p.dot(e2)) <= 1) mask(v, u) = 255;
+    }
+  const Moments17 image = MaskSphereMoments(mask, camera);
+  const std::vector<Eigen::Vector3d> vertices(corners, corners + 4);
+  const SphereCubature cub = BuildSphereCubature(vertices, {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, n,
+                                                 Eigen::Vector3d::Zero());
+  const double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {0, 0, 0};
+  double lidar[kNumSphereMoments];
+  SphereRegionMoments(cub, n, n.dot(c), r, t, lidar);
+  for (int k = 0; k < kNumSphereMoments; ++k)
+    EXPECT_NEAR(image[k], lidar[k], 1e-3 * lidar[0]) << "monomial " << k;
+}
+
+}  // namespace
+}  // namespace regcal

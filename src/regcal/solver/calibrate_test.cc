@@ -1,0 +1,210 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Accuracy of the perspective solve against synthetic ground truth (issue 2
+// "Must show"), and the refusals of bad configurations.
+#include "regcal/solver/calibrate.h"
+
+#include <algorithm>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "regcal/core/error.h"
+#include "regcal/synth/synth_frames.h"
+#include "regcal/synth/synth_scene.h"
+
+namespace regcal {
+namespace {
+
+struct Errors {
+  std::vector<double> rotation_deg, translation_m;
+  double Median(std::vector<double> v) const {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+  }
+  double MedianRotation() const { return Median(rotation_deg); }
+  double MedianTranslation() const { return Median(translation_m); }
+  double MaxRotation() const { return *std::max_element(rotation_deg.begin(), rotation_deg.end()); }
+  double MaxTranslation() const {
+    return *std::max_element(translation_m.begin(), translation_m.end());
+  }
+};
+
+Errors RunSeeds(SynthOptions synth, int seeds, const MeshingOptions& meshing = {}) {
+  Errors errors;
+  SolveOptions solve;
+  solve.compute_delta = false;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    synth.seed = seed;
+    const SynthScene scene = GenerateSynthScene(synth);
+    const auto frames = FramesFromSynthScene(scene, meshing);
+    const CalibrationReport report =
+        Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
+    errors.rotation_deg.push_back(RotationErrorDeg(report.cam_from_lidar, scene.cam_from_lidar));
+    errors.translation_m.push_back(TranslationError(report.cam_from_lidar, scene.cam_from_lidar));
+  }
+  return errors;
+}
+
+SynthOptions ExactMeshScene(const std::string& camera) {
+  SynthOptions o;
+  o.camera = camera;
+  o.num_regions = 3;
+  o.initial_angle_deg = 5.0;
+  o.initial_distance_m = 0.3;
+  return o;
+}
+
+TEST(PerspectiveSolve, ExactMeshesNoiseFreeMasksFiftySeeds) {
+  const Errors e = RunSeeds(ExactMeshScene("pinhole"), 50);
+  EXPECT_LE(e.MedianRotation(), 0.02);
+  EXPECT_LE(e.MedianTranslation(), 0.005);
+  EXPECT_LE(e.MaxRotation(), 0.1);
+  EXPECT_LE(e.MaxTranslation(), 0.02);
+  RecordProperty("median_rotation_deg", std::to_string(e.MedianRotation()));
+  RecordProperty("median_translation_m", std::to_string(e.MedianTranslation()));
+}
+
+TEST(PerspectiveSolve, StronglyDistortedPinholeFiftySeeds) {
+  const Errors e = RunSeeds(ExactMeshScene("pinhole-distorted"), 50);
+  EXPECT_LE(e.MedianRotation(), 0.02);
+  EXPECT_LE(e.MedianTranslation(), 0.005);
+  EXPECT_LE(e.MaxRotation(), 0.1);
+  EXPECT_LE(e.MaxTranslation(), 0.02);
+}
+
+SynthOptions ScanScene() {
+  SynthOptions o = ExactMeshScene("pinhole");
+  o.scan = true;
+  o.min_distance_m = 5;
+  o.max_distance_m = 15;
+  o.lidar.rings = 64;
+  o.lidar.azimuth_step_deg = 0.2;
+  o.lidar.range_noise_m = 0.02;
+  return o;
+}
+
+TEST(PerspectiveSolve, SimulatedSixtyFourRingLidar) {
+  const Errors e = RunSeeds(ScanScene(), 20);
+  EXPECT_LE(e.MedianRotation(), 0.15);
+  EXPECT_LE(e.MedianTranslation(), 0.04);
+}
+
+TEST(PerspectiveSolve, OutlineCorrectionReducesTheScanBias) {
+  MeshingOptions plain;
+  plain.correct_outline = false;
+  const Errors corrected = RunSeeds(ScanScene(), 12);
+  const Errors uncorrected = RunSeeds(ScanScene(), 12, plain);
+  EXPECT_LT(corrected.MedianTranslation(), uncorrected.MedianTranslation());
+}
+
+TEST(PerspectiveSolve, ReportsDeltaAndUncertainty) {
+  SynthOptions o = ExactMeshScene("pinhole");
+  o.seed = 9;
+  o.mask_noise.flip_percent = 1.0;
+  const SynthScene scene = GenerateSynthScene(o);
+  const auto frames = FramesFromSynthScene(scene, {});
+  const CalibrationReport report = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, {});
+  ASSERT_EQ(report.regions.size(), 3u);
+  for (const auto& r : report.regions) {
+    EXPECT_GT(r.delta_percent_initial, r.delta_percent) << r.name;
+    EXPECT_LT(r.delta_percent, 2.0) << r.name;
+    EXPECT_EQ(r.residual.size(), 16u);
+  }
+  EXPECT_TRUE(report.solver.converged);
+  EXPECT_LT(report.solver.final_cost, report.solver.initial_cost);
+  // With noisy masks the 1-sigma is positive and the actual error is within
+  // a few sigma of it (honest, not wildly over- or under-stated).
+  const double rot_err = RotationErrorDeg(report.cam_from_lidar, scene.cam_from_lidar);
+  const double rot_sigma = report.std_rotation_deg.norm();
+  EXPECT_GT(rot_sigma, 0.0);
+  EXPECT_LT(rot_err, 10 * rot_sigma + 1e-3);
+}
+
+TEST(PerspectiveSolve, NoConvergenceIsAnError) {
+  const SynthScene scene = GenerateSynthScene(ExactMeshScene("pinhole"));
+  const auto frames = FramesFromSynthScene(scene, {});
+  SolveOptions solve;
+  solve.max_iterations = 1;
+  solve.compute_delta = false;
+  try {
+    Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
+    FAIL() << "expected SolveError";
+  } catch (const SolveError& e) {
+    EXPECT_NE(std::string(e.what()).find("did not converge"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PerspectiveSolve, EmptyMaskIsRefusedNamingTheRegion) {
+  const SynthScene scene = GenerateSynthScene(ExactMeshScene("pinhole"));
+  auto frames = FramesFromSynthScene(scene, {});
+  frames[0].regions[1].mask.setTo(0);
+  try {
+    Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, {});
+    FAIL() << "expected Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(frames[0].regions[1].name), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos);
+  }
+}
+
+TEST(PerspectiveSolve, RegionBehindTheCameraIsRefused) {
+  const SynthScene scene = GenerateSynthScene(ExactMeshScene("pinhole"));
+  const auto frames = FramesFromSynthScene(scene, {});
+  // Turn the camera around: every region is now behind it.
+  const Rigid3d turned =
+      Rigid3d(RotationFromVector(Eigen::Vector3d(0, kPi, 0)), Eigen::Vector3d::Zero()) *
+      scene.initial_cam_from_lidar;
+  try {
+    Calibrate(scene.camera, frames, turned, {});
+    FAIL() << "expected Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("behind the camera"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PerspectiveSolve, ParallelRegionsAreDegenerate) {
+  SynthOptions o = ExactMeshScene("pinhole");
+  o.num_regions = 1;
+  const SynthScene one = GenerateSynthScene(o);
+  auto frames = FramesFromSynthScene(one, {});
+  // A second copy of the same region shifted within its own plane: coplanar.
+  RegionPair copy = frames[0].regions[0];
+  copy.name = "copy";
+  frames[0].regions.push_back(copy);
+  try {
+    Calibrate(one.camera, frames, one.initial_cam_from_lidar, {});
+    FAIL() << "expected SolveError";
+  } catch (const SolveError& e) {
+    EXPECT_NE(std::string(e.what()).find("parallel"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PerspectiveSolve, EdgeOnRegionIsDegenerate) {
+  const SynthScene scene = GenerateSynthScene(ExactMeshScene("pinhole"));
+  auto frames = FramesFromSynthScene(scene, {});
+  // Rotate region 0's mesh about the camera-to-centroid line's normal so that
+  // its plane contains the viewing ray.
+  LidarRegion& region = frames[0].regions[0].lidar;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& v : region.mesh.vertices) centroid += v;
+  centroid /= region.mesh.vertices.size();
+  const Eigen::Vector3d view =
+      (centroid - scene.initial_cam_from_lidar.TargetOriginInSource()).normalized();
+  const Eigen::Vector3d n = region.plane.normal;
+  const Eigen::Vector3d axis = n.cross(view).normalized();
+  const double angle = std::acos(std::abs(n.dot(view)));
+  const Eigen::Matrix3d rot = RotationFromVector(axis * (kPi / 2 - angle));
+  for (auto& v : region.mesh.vertices) v = centroid + rot * (v - centroid);
+  region.plane.normal = (rot * n).normalized();
+  region.plane.offset = region.plane.normal.dot(centroid);
+  try {
+    Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, {});
+    FAIL() << "expected SolveError";
+  } catch (const SolveError& e) {
+    EXPECT_NE(std::string(e.what()).find("edge-on"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace regcal
