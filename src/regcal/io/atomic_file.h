@@ -17,4 +17,13 @@ void WriteTextFileAtomically(const std::string& path, const std::string& content
 // Throws regcal::Error("<what> '<path>' does not exist ...") when missing.
 void RequireReadableFile(const std::string& path, const std::string& what);
 
+// Installs SIGINT / SIGTERM / SIGHUP handlers that delete the temporary files
+// of writes still in progress, then re-raise the signal with its default
+// action (so the process still ends as interrupted). Call once from main().
+void InstallInterruptCleanup();
+
+// The whole contents of a file, as bytes. Throws regcal::Error naming the file
+// (and `what` it is) when it is missing or cannot be read.
+std::string ReadFileBytes(const std::string& path, const std::string& what);
+
 }  // namespace regcal

@@ -18,7 +18,8 @@ std::string CalibrationToJson(const CalibrationReport& report);
 
 // Reads only `cam_from_lidar` (4x4) from a calibration / truth file, so that
 // a hand-written {"cam_from_lidar": [[...], ...]} works. Throws regcal::Error
-// naming the file when missing, malformed, or not a rigid transform.
+// naming the file when missing, malformed, or not a rigid transform. A
+// CalibAnything calib.txt (recognised by content) gives its `T:` line.
 Rigid3d ReadCamFromLidar(const std::string& path);
 void WriteTruthJson(const std::string& path, const Rigid3d& cam_from_lidar);
 

@@ -1,18 +1,32 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 //
-// Camera files (SPEC §7): the camera JSON, and the CalibAnything calib.txt
-// (K:, D:, T: lines), recognised by content.
+// Camera files (SPEC §7), recognised by content: the camera JSON (every
+// model of SPEC §5.1), the CalibAnything calib.txt (K:, D:, T: lines) and
+// OCamCalib's calib_results.txt (parsed by ocam_io.h).
 #pragma once
 
 #include <string>
 
 #include "regcal/camera/camera.h"
+#include "regcal/core/rigid3.h"
 
 namespace regcal {
 
 // Throws regcal::Error naming the file and the field on a missing file, a
 // malformed document, an unknown model or a missing / unusable parameter.
+// A CalibAnything calib.txt holds no image size: it is taken from an image
+// next to the file (<stem>.jpg / .png / .jpeg, else the only .jpg / .jpeg /
+// .png in that folder); without one the call fails asking for the size.
 Camera ReadCamera(const std::string& path);
+// As above; `width_hint` x `height_hint` (when > 0) is the image size for
+// formats that do not hold one (calib.txt). Files that hold a size keep it.
+Camera ReadCamera(const std::string& path, int width_hint, int height_hint);
+
+// The `T:` line of a CalibAnything calib.txt (the top 3x4 rows of
+// cam_from_lidar, p_in_cam = R p_in_lidar + t), checked to be rigid.
+Rigid3d ReadCalibAnythingReference(const std::string& path);
+// True when the file's content is a CalibAnything calib.txt (a "K:" line).
+bool IsCalibAnythingFile(const std::string& path);
 std::string CameraToJson(const Camera& camera);
 void WriteCameraJson(const std::string& path, const Camera& camera);
 

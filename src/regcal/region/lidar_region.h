@@ -34,7 +34,9 @@ struct MeshingOptions {
   // as not planar.
   double min_inlier_fraction = 0.7;
   // Triangle filter: a triangle is kept when each edge subtends at the sensor
-  // origin at most `alpha_factor` times the region's typical edge angle.
+  // origin at most `alpha_factor` times the typical edge angle there:
+  // hypot(azimuth step, local ring spacing) when the region's rings are known
+  // or found, else the median longest-edge angle of its Delaunay triangles.
   double alpha_factor = 2.5;
   // Extend the outline by half the sampling cell (SPEC §3 shrinkage).
   bool correct_outline = true;
@@ -46,7 +48,7 @@ struct MeshingOptions {
 
 struct LidarRegion {
   std::string name;
-  std::vector<Eigen::Vector3d> points;  // inliers of the plane, in the lidar frame
+  std::vector<Eigen::Vector3d> points;  // inliers of the plane, in the lidar frame (as measured)
   std::vector<int> rings;               // per point, or empty when unknown
   Plane plane;                          // in the lidar frame
   TriangleMesh mesh;                    // vertices on the plane, in the lidar frame
@@ -62,6 +64,19 @@ struct LidarRegion {
 // has too few points, is not planar, or yields no triangles.
 LidarRegion MeshFromPoints(const std::string& name, const std::vector<Eigen::Vector3d>& points,
                            const std::vector<int>& rings, const MeshingOptions& options);
+
+// Scan pattern of lidar points (lidar frame, sensor at the origin). With
+// azimuth a = atan2(y, x) and elevation e = atan2(z, sqrt(x^2 + y^2)) of each
+// point: rings come from `rings` when not empty, else from clusters of e
+// (sorted elevations split at the fewest largest gaps that leave every
+// cluster at most a third as wide as the narrowest split gap); azimuth_step = median difference of a between
+// neighbouring points of one ring, elevation_step = median difference between
+// the mean e of neighbouring rings; sensor_min/max_elevation = mean e of the
+// lowest / highest ring (meaningful for a whole cloud, not for one region).
+// Returns a pattern with valid() false when no ring structure is found (fewer
+// than two rings, or fewer than two points per ring on average).
+ScanPattern EstimateScanPattern(const std::vector<Eigen::Vector3d>& points,
+                                const std::vector<int>& rings);
 
 // A region given directly as a triangle mesh (the paper's synthetic
 // experiments). Checks planarity, fits the plane, projects the vertices on it

@@ -16,9 +16,11 @@
 
 #include "regcal/core/error.h"
 #include "regcal/moments/image_moments.h"
+#include "regcal/moments/sphere_moments.h"
 #include "regcal/fusion/region_overlap.h"
 #include "regcal/solver/normalization.h"
 #include "regcal/solver/perspective_cost.h"
+#include "regcal/solver/sphere_cost.h"
 
 namespace regcal {
 namespace {
@@ -40,14 +42,16 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 struct PreparedRegion {
   const RegionPair* pair = nullptr;
   std::string label;  // "region 'wall' (frame 2)"
-  NormalisedMask mask;
+  long long mask_pixels = 0;
+  NormalisedMask mask;      // perspective formulation
+  Moments17 sphere_mask{};  // sphere formulation
   // Compact outline: vertex positions (lidar frame) and oriented edges.
   std::vector<Eigen::Vector3d> outline_vertices;
   std::vector<std::pair<int, int>> outline_edges;
 };
 
 PreparedRegion PrepareRegion(const Camera& camera, const RegionPair& pair, int frame_index,
-                             size_t num_frames, const SolveOptions& options) {
+                             size_t num_frames, bool sphere, const SolveOptions& options) {
   PreparedRegion r;
   r.pair = &pair;
   r.label = "region '" + pair.name + "'";
@@ -56,13 +60,33 @@ PreparedRegion PrepareRegion(const Camera& camera, const RegionPair& pair, int f
     throw Error(r.label + ": the lidar region has no triangles; give at least 3 non-collinear "
                           "points on the surface");
   }
-  try {
-    r.mask = NormaliseMask(pair.mask, camera, options.mask_supersample);
-  } catch (const Error& e) {
-    throw Error(r.label + ": " + e.what());
+  if (pair.mask.cols != camera.width || pair.mask.rows != camera.height) {
+    throw Error(r.label + ": the mask is " + std::to_string(pair.mask.cols) + "x" +
+                std::to_string(pair.mask.rows) + " but the camera is " +
+                std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                "; give masks of the camera's image size");
   }
-  if (r.mask.source_pixels == 0 || r.mask.runs.empty()) {
+  r.mask_pixels = cv::countNonZero(pair.mask);
+  if (r.mask_pixels == 0) {
     throw Error(r.label + ": the mask is empty (no nonzero pixel); draw the region or drop it");
+  }
+  if (sphere) {
+    long long invalid = 0;
+    r.sphere_mask = MaskSphereMoments(pair.mask, camera, 2, &invalid);
+    if (invalid == r.mask_pixels) {
+      throw Error(r.label + ": every mask pixel lies outside the camera model's valid field of "
+                            "view; check the camera file or the mask");
+    }
+    if (invalid > 0) {
+      Warn(r.label + ": " + std::to_string(invalid) +
+           " mask pixels lie outside the camera's valid field of view and are ignored");
+    }
+  } else {
+    try {
+      r.mask = NormaliseMask(pair.mask, camera, options.mask_supersample);
+    } catch (const Error& e) {
+      throw Error(r.label + ": " + e.what());
+    }
   }
   std::map<int, int> compact;
   for (const auto& [a, b] : pair.lidar.mesh.BoundaryEdges()) {
@@ -92,20 +116,29 @@ double ViewingAngleDeg(const LidarRegion& region, const Rigid3d& cam_from_lidar)
   return RadToDeg(std::acos(std::min(1.0, c)));
 }
 
-void CheckInFront(const Camera& camera, const PreparedRegion& r, const Rigid3d& cam_from_lidar) {
-  int behind = 0;
+// The perspective formulation needs every vertex in front of the camera;
+// the sphere formulation needs the region inside the model's field of view.
+void CheckVisible(const Camera& camera, const PreparedRegion& r, const Rigid3d& cam_from_lidar,
+                  bool sphere) {
+  int behind = 0, outside = 0;
   for (const auto& v : r.pair->lidar.mesh.vertices) {
     const Eigen::Vector3d p = cam_from_lidar * v;
+    Eigen::Vector2d uv;
     if (!(p.z() > 1e-6)) ++behind;
+    if (!camera.Project(p, &uv)) ++outside;
   }
-  if (behind > 0) {
-    throw Error(r.label + ": " + std::to_string(behind) + " of " +
-                std::to_string(r.pair->lidar.mesh.vertices.size()) +
+  const std::string total = std::to_string(r.pair->lidar.mesh.vertices.size());
+  if (!sphere && behind > 0) {
+    throw Error(r.label + ": " + std::to_string(behind) + " of " + total +
                 " lidar mesh vertices are behind the camera at the initial pose; check the "
                 "initial cam_from_lidar (a camera-from-lidar transform, SPEC §2) or drop the "
                 "region");
   }
-  (void)camera;
+  if (sphere && outside == static_cast<int>(r.pair->lidar.mesh.vertices.size())) {
+    throw Error(r.label + ": the lidar region lies entirely outside the camera's field of view "
+                          "at the initial pose; check the initial cam_from_lidar or drop the "
+                          "region");
+  }
 }
 
 }  // namespace
@@ -115,20 +148,21 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   const auto start_time = std::chrono::steady_clock::now();
   std::string formulation = options.formulation;
   if (formulation == "auto") formulation = camera.IsPerspective() ? "perspective" : "sphere";
-  if (formulation != "perspective") {
-    throw Error("formulation '" + formulation + "' is not available for a " +
-                camera.ModelName() + " camera in this version; use --formulation perspective "
-                "with a pinhole camera");
+  if (formulation != "perspective" && formulation != "sphere") {
+    throw Error("unknown formulation '" + formulation + "'; use auto, perspective or sphere");
   }
-  if (!camera.IsPerspective()) {
-    throw Error("the perspective formulation needs a pinhole camera, not " + camera.ModelName());
+  if (formulation == "perspective" && !camera.IsPerspective()) {
+    throw Error("the perspective formulation needs a pinhole camera, not " + camera.ModelName() +
+                "; use --formulation sphere (or auto)");
   }
+  const bool sphere = formulation == "sphere";
 
   // 1. Prepare every region: normalised mask, outline of the mesh.
   std::vector<PreparedRegion> regions;
   for (size_t f = 0; f < frames.size(); ++f)
     for (const auto& pair : frames[f].regions)
-      regions.push_back(PrepareRegion(camera, pair, static_cast<int>(f), frames.size(), options));
+      regions.push_back(
+          PrepareRegion(camera, pair, static_cast<int>(f), frames.size(), sphere, options));
   if (regions.empty()) {
     throw Error("no region pairs to calibrate from; give at least one (better three) planar "
                 "regions seen by both sensors");
@@ -140,7 +174,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
 
   // 2. Geometry checks at the initial pose.
   for (const auto& r : regions) {
-    CheckInFront(camera, r, initial_cam_from_lidar);
+    CheckVisible(camera, r, initial_cam_from_lidar, sphere);
     const double angle = ViewingAngleDeg(r.pair->lidar, initial_cam_from_lidar);
     if (angle > options.edge_on_deg && !options.allow_degenerate) {
       throw SolveError("degenerate configuration: " + r.label + " is seen edge-on (" +
@@ -170,27 +204,58 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   for (const auto& r : regions)
     all_vertices.insert(all_vertices.end(), r.outline_vertices.begin(), r.outline_vertices.end());
   const LidarNormalization n3 = LidarNormalization::Fit(all_vertices);
-  double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
-  for (const auto& r : regions) {
-    min_x = std::min(min_x, r.mask.min_x);
-    max_x = std::max(max_x, r.mask.max_x);
-    min_y = std::min(min_y, r.mask.min_y);
-    max_y = std::max(max_y, r.mask.max_y);
-  }
   Similarity2 n2;
-  n2.centre = Eigen::Vector2d(0.5 * (min_x + max_x), 0.5 * (min_y + max_y));
-  n2.scale = 1.0 / std::max(max_x - min_x, max_y - min_y);
+  if (!sphere) {
+    double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
+    for (const auto& r : regions) {
+      min_x = std::min(min_x, r.mask.min_x);
+      max_x = std::max(max_x, r.mask.max_x);
+      min_y = std::min(min_y, r.mask.min_y);
+      max_y = std::max(max_y, r.mask.max_y);
+    }
+    n2.centre = Eigen::Vector2d(0.5 * (min_x + max_x), 0.5 * (min_y + max_y));
+    n2.scale = 1.0 / std::max(max_x - min_x, max_y - min_y);
+  }
+
+  // Sphere formulation: each region's outline cubature in the normalised
+  // lidar frame, chosen for the initial viewpoint (the integrals on the
+  // sphere are invariant under X' = s3 (X - c3), t' = s3 (R c3 + t), like pi).
+  std::vector<SphereCubature> cubatures;
+  double sphere_scale = 0;
+  if (sphere) {
+    const Eigen::Vector3d viewpoint = n3.Apply(initial_cam_from_lidar.TargetOriginInSource());
+    for (const auto& r : regions) {
+      std::vector<Eigen::Vector3d> normalised;
+      for (const auto& v : r.outline_vertices) normalised.push_back(n3.Apply(v));
+      cubatures.push_back(
+          BuildSphereCubature(normalised, r.outline_edges, r.pair->lidar.plane.normal, viewpoint));
+      sphere_scale += r.sphere_mask[0] / regions.size();
+    }
+  }
 
   // 4. Residual blocks; the pose is R = exp(omega) R0, t' (normalised).
   const Rigid3d initial_normalised = n3.ToNormalised(initial_cam_from_lidar);
   auto build_costs = [&](const Eigen::Matrix3d& r0) {
-    std::vector<PerspectiveRegionCost*> costs;
-    for (const auto& r : regions) {
-      std::vector<Eigen::Vector3d> rotated;
-      rotated.reserve(r.outline_vertices.size());
-      for (const auto& v : r.outline_vertices) rotated.push_back(r0 * n3.Apply(v));
-      costs.push_back(new PerspectiveRegionCost(std::move(rotated), r.outline_edges,
-                                                MaskMoments(r.mask, n2), n2));
+    std::vector<ceres::CostFunction*> costs;
+    for (size_t i = 0; i < regions.size(); ++i) {
+      const PreparedRegion& r = regions[i];
+      if (sphere) {
+        SphereCubature rotated = cubatures[i];
+        for (auto& p : rotated.points) p = r0 * p;
+        const Plane& plane = r.pair->lidar.plane;
+        const double offset = n3.scale * (plane.offset - plane.normal.dot(n3.centre));
+        costs.push_back(new ceres::AutoDiffCostFunction<SphereRegionCost, kNumSphereMoments, 3, 3>(
+            new SphereRegionCost(std::move(rotated), r0 * plane.normal, offset, r.sphere_mask,
+                                 sphere_scale)));
+      } else {
+        std::vector<Eigen::Vector3d> rotated;
+        rotated.reserve(r.outline_vertices.size());
+        for (const auto& v : r.outline_vertices) rotated.push_back(r0 * n3.Apply(v));
+        costs.push_back(
+            new ceres::AutoDiffCostFunction<PerspectiveRegionCost, kNumPerspectiveMoments, 3, 3>(
+                new PerspectiveRegionCost(std::move(rotated), r.outline_edges,
+                                          MaskMoments(r.mask, n2), n2)));
+      }
     }
     return costs;
   };
@@ -200,10 +265,8 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
                        initial_normalised.translation.z()};
   const Eigen::Matrix3d r0 = initial_normalised.RotationMatrix();
   ceres::Problem problem;
-  for (PerspectiveRegionCost* cost : build_costs(r0)) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PerspectiveRegionCost, 16, 3, 3>(cost), nullptr, omega,
-        t_prime);
+  for (ceres::CostFunction* cost : build_costs(r0)) {
+    problem.AddResidualBlock(cost, nullptr, omega, t_prime);
   }
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
@@ -217,11 +280,11 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   {
-    double residuals_ok[16];
-    for (PerspectiveRegionCost* c : build_costs(r0)) {
-      const bool ok = (*c)(omega, t_prime, residuals_ok);
-      delete c;
-      if (!ok) throw Error("a region projects behind the camera at the initial pose");
+    double initial_cost = 0;
+    if (!problem.Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
+                          nullptr)) {
+      throw Error("a region projects behind the camera at the initial pose; check the initial "
+                  "cam_from_lidar");
     }
   }
   ceres::Solve(solver_options, &problem, &summary);
@@ -249,10 +312,8 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   double omega0[3] = {0, 0, 0};
   double t_final[3] = {t_prime[0], t_prime[1], t_prime[2]};
   ceres::Problem local;
-  std::vector<PerspectiveRegionCost*> final_costs = build_costs(r_final);
-  for (PerspectiveRegionCost* cost : final_costs) {
-    local.AddResidualBlock(new ceres::AutoDiffCostFunction<PerspectiveRegionCost, 16, 3, 3>(cost),
-                           nullptr, omega0, t_final);
+  for (ceres::CostFunction* cost : build_costs(r_final)) {
+    local.AddResidualBlock(cost, nullptr, omega0, t_final);
   }
   double cost = 0;
   std::vector<double> residuals;
@@ -322,10 +383,12 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   for (const auto& r : regions) {
     RegionReport rr;
     rr.name = r.pair->name;
-    rr.mask_pixels = r.mask.source_pixels;
+    rr.mask_pixels = r.mask_pixels;
     rr.lidar_points = static_cast<long long>(r.pair->lidar.points.size());
     rr.triangles = static_cast<long long>(r.pair->lidar.mesh.faces.size());
-    for (int k = 0; k < 16 && row < residuals.size(); ++k) rr.residual.push_back(residuals[row++]);
+    const int per_region = sphere ? kNumSphereMoments : kNumPerspectiveMoments;
+    for (int k = 0; k < per_region && row < residuals.size(); ++k)
+      rr.residual.push_back(residuals[row++]);
     if (options.compute_delta) {
       rr.delta_percent_initial = RegionDeltaPercent(camera, initial_cam_from_lidar, *r.pair);
       rr.delta_percent = RegionDeltaPercent(camera, report.cam_from_lidar, *r.pair);

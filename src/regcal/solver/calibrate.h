@@ -18,7 +18,7 @@ namespace regcal {
 struct SolveOptions {
   // "auto" (perspective for pinhole), "perspective".
   std::string formulation = "auto";
-  int max_iterations = 100;
+  int max_iterations = 500;
   // Samples per pixel and axis when a distorted mask is undistorted.
   int mask_supersample = 2;
   // Compute the region overlap error delta before and after the solve.

@@ -12,6 +12,7 @@
 
 #include "regcal/moments/image_moments.h"
 #include "regcal/moments/polynomial_moments.h"
+#include "regcal/solver/rotation.h"
 
 namespace regcal {
 
@@ -47,10 +48,8 @@ struct PerspectiveRegionCost {
 
   template <typename T>
   bool operator()(const T* omega, const T* t, T* residuals) const {
-    // exp(omega) by Rodrigues, with the first-order form near zero so that
-    // derivatives at omega = 0 are exact.
     T r[9];
-    AngleAxisToMatrix(omega, r);
+    RotationVectorToMatrix(omega, r);
     std::vector<std::array<T, 2>> uv(vertices_.size());
     for (size_t i = 0; i < vertices_.size(); ++i) {
       const Eigen::Vector3d& a = vertices_[i];
@@ -83,33 +82,6 @@ struct PerspectiveRegionCost {
   }
 
  private:
-  template <typename T>
-  static void AngleAxisToMatrix(const T* w, T* r) {
-    const T theta2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-    if (theta2 > T(1e-16)) {
-      using std::cos;
-      using std::sin;
-      using std::sqrt;
-      const T theta = sqrt(theta2);
-      const T c = cos(theta), s = sin(theta), k = (T(1) - c) / theta2;
-      const T sx = s / theta;
-      r[0] = c + k * w[0] * w[0];
-      r[1] = k * w[0] * w[1] - sx * w[2];
-      r[2] = k * w[0] * w[2] + sx * w[1];
-      r[3] = k * w[1] * w[0] + sx * w[2];
-      r[4] = c + k * w[1] * w[1];
-      r[5] = k * w[1] * w[2] - sx * w[0];
-      r[6] = k * w[2] * w[0] - sx * w[1];
-      r[7] = k * w[2] * w[1] + sx * w[0];
-      r[8] = c + k * w[2] * w[2];
-    } else {
-      // I + [w]x, exact to first order (the derivative at 0 is [.]x).
-      r[0] = T(1), r[1] = -w[2], r[2] = w[1];
-      r[3] = w[2], r[4] = T(1), r[5] = -w[0];
-      r[6] = -w[1], r[7] = w[0], r[8] = T(1);
-    }
-  }
-
   std::vector<Eigen::Vector3d> vertices_;
   std::vector<std::pair<int, int>> edges_;
   Moments16 target_;

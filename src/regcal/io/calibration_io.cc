@@ -1,0 +1,225 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/io/calibration_io.h"
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "regcal/core/error.h"
+#include "regcal/io/atomic_file.h"
+#include "regcal/io/camera_io.h"
+
+namespace regcal {
+namespace {
+
+using Json = nlohmann::json;
+using OrderedJson = nlohmann::ordered_json;
+
+template <typename Derived>
+OrderedJson MatrixToJson(const Eigen::MatrixBase<Derived>& m) {
+  OrderedJson rows = OrderedJson::array();
+  for (int r = 0; r < m.rows(); ++r) {
+    OrderedJson row = OrderedJson::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c) + 0.0);  // -0 -> 0
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+template <typename Derived>
+OrderedJson VectorToJson(const Eigen::MatrixBase<Derived>& v) {
+  OrderedJson values = OrderedJson::array();
+  for (int i = 0; i < v.size(); ++i) values.push_back(v[i] + 0.0);
+  return values;
+}
+
+// Throws naming the first non-finite number in `value` by its key path
+// (e.g. "covariance[2][3]"); nlohmann would silently write it as null.
+void RequireAllFinite(const OrderedJson& value, const std::string& where) {
+  if (value.is_number_float() && !std::isfinite(value.get<double>())) {
+    throw Error("the value of '" + where + "' is not a finite number (NaN or infinity); " +
+                "refusing to write it");
+  }
+  if (value.is_array()) {
+    for (size_t i = 0; i < value.size(); ++i) {
+      RequireAllFinite(value[i], where + "[" + std::to_string(i) + "]");
+    }
+  } else if (value.is_object()) {
+    for (auto it = value.begin(); it != value.end(); ++it) {
+      RequireAllFinite(it.value(), where.empty() ? it.key() : where + "." + it.key());
+    }
+  }
+}
+
+// One scalar as JSON text; invalid UTF-8 in a string (e.g. from a path) is
+// replaced, never thrown.
+std::string ScalarText(const OrderedJson& value) {
+  return value.dump(-1, ' ', false, OrderedJson::error_handler_t::replace);
+}
+
+// Indented JSON with every array of scalars on one line, so that a 4x4 pose
+// reads as four rows ("[r00, r01, r02, tx]"); nlohmann's own indented dump
+// puts each number on a line of its own.
+void AppendPretty(const OrderedJson& value, int indent, std::string* out) {
+  if (value.is_object() && !value.empty()) {
+    *out += "{\n";
+    size_t i = 0;
+    for (auto it = value.begin(); it != value.end(); ++it, ++i) {
+      out->append(indent + 2, ' ');
+      *out += ScalarText(OrderedJson(it.key())) + ": ";
+      AppendPretty(it.value(), indent + 2, out);
+      *out += i + 1 < value.size() ? ",\n" : "\n";
+    }
+    out->append(indent, ' ');
+    *out += "}";
+  } else if (value.is_array() && !value.empty()) {
+    bool flat = true;
+    for (const OrderedJson& item : value) flat = flat && !item.is_structured();
+    *out += flat ? "[" : "[\n";
+    for (size_t i = 0; i < value.size(); ++i) {
+      if (flat) {
+        *out += (i > 0 ? ", " : "") + ScalarText(value[i]);
+        continue;
+      }
+      out->append(indent + 2, ' ');
+      AppendPretty(value[i], indent + 2, out);
+      *out += i + 1 < value.size() ? ",\n" : "\n";
+    }
+    if (!flat) out->append(indent, ' ');
+    *out += "]";
+  } else {
+    *out += ScalarText(value);
+  }
+}
+
+std::string Dump(const OrderedJson& doc) {
+  std::string text;
+  AppendPretty(doc, 0, &text);
+  return text + "\n";
+}
+
+Eigen::Vector4d QuaternionXyzw(const Eigen::Quaterniond& q_in) {
+  Eigen::Quaterniond q = q_in.normalized();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();  // one of the two signs, w >= 0
+  return Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+}
+
+// Reads a 4x4 nested array of numbers at `key` of `doc`.
+Eigen::Matrix4d ReadMatrix4(const Json& doc, const std::string& key, const std::string& path) {
+  const auto it = doc.find(key);
+  if (it == doc.end()) {
+    throw Error("calibration file '" + path + "' has no '" + key + "' (a 4x4 row-major " +
+                "matrix); write {\"" + key + "\": [[r00, r01, r02, tx], ..., [0, 0, 0, 1]]}");
+  }
+  const Json& rows = *it;
+  const std::string shape_error = "calibration file '" + path + "': '" + key +
+                                  "' must be 4 rows of 4 numbers (row-major 4x4 matrix)";
+  if (!rows.is_array() || rows.size() != 4) throw Error(shape_error);
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r) {
+    if (!rows[r].is_array() || rows[r].size() != 4) throw Error(shape_error);
+    for (int c = 0; c < 4; ++c) {
+      if (!rows[r][c].is_number()) throw Error(shape_error);
+      m(r, c) = rows[r][c].get<double>();
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+std::string CalibrationToJson(const CalibrationReport& report) {
+  OrderedJson doc;
+  doc["cam_from_lidar"] = MatrixToJson(report.cam_from_lidar.ToMatrix4());
+  doc["lidar_from_cam"] = MatrixToJson(report.cam_from_lidar.Inverse().ToMatrix4());
+  doc["quaternion_xyzw"] = VectorToJson(QuaternionXyzw(report.cam_from_lidar.rotation));
+  doc["translation_m"] = VectorToJson(report.cam_from_lidar.translation);
+  doc["std_dev"]["rotation_deg"] = VectorToJson(report.std_rotation_deg);
+  doc["std_dev"]["translation_m"] = VectorToJson(report.std_translation_m);
+  OrderedJson& solver = doc["solver"];
+  solver["formulation"] = report.solver.formulation;
+  solver["iterations"] = report.solver.iterations;
+  solver["initial_cost"] = report.solver.initial_cost;
+  solver["final_cost"] = report.solver.final_cost;
+  solver["converged"] = report.solver.converged;
+  solver["time_ms"] = report.solver.time_ms;
+  solver["message"] = report.solver.message;
+  OrderedJson regions = OrderedJson::array();
+  for (const RegionReport& r : report.regions) {
+    OrderedJson region;
+    region["name"] = r.name;
+    region["delta_percent"] = r.delta_percent;
+    region["delta_percent_initial"] = r.delta_percent_initial;
+    region["mask_pixels"] = r.mask_pixels;
+    region["lidar_points"] = r.lidar_points;
+    region["triangles"] = r.triangles;
+    region["residual"] = r.residual;
+    regions.push_back(region);
+  }
+  doc["regions"] = regions;
+  doc["initial_cam_from_lidar"] = MatrixToJson(report.initial_cam_from_lidar.ToMatrix4());
+  // Order: rotation about the camera x y z axes (radians), then translation (metres).
+  doc["covariance"] = MatrixToJson(report.covariance);
+  doc["warnings"] = report.warnings;
+  RequireAllFinite(doc, "");
+  return Dump(doc);
+}
+
+void WriteCalibrationJson(const std::string& path, const CalibrationReport& report) {
+  std::string text;
+  try {
+    text = CalibrationToJson(report);
+  } catch (const Error& e) {
+    throw Error("cannot write calibration '" + path + "': " + e.what());
+  }
+  WriteTextFileAtomically(path, text);
+}
+
+Rigid3d ReadCamFromLidar(const std::string& path) {
+  RequireReadableFile(path, "calibration file");
+  std::error_code ec;
+  if (std::filesystem::file_size(path, ec) > (64u << 20)) {
+    throw Error("calibration file '" + path + "' is larger than 64 MB; it is not a " +
+                "calibration file");
+  }
+  const std::string text = ReadFileBytes(path, "calibration file");
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] != '{' && IsCalibAnythingFile(path)) {
+    return ReadCalibAnythingReference(path);
+  }
+  Json doc;
+  try {
+    doc = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
+      what = what.substr(bracket + 2);
+    }
+    throw Error("calibration file '" + path + "' is not valid JSON (" + what + "); fix the " +
+                "syntax");
+  }
+  if (!doc.is_object()) {
+    throw Error("calibration file '" + path + "' must hold a JSON object with 'cam_from_lidar'");
+  }
+  const Eigen::Matrix4d m = ReadMatrix4(doc, "cam_from_lidar", path);
+  try {
+    return Rigid3d::FromMatrix4(m);
+  } catch (const Error& e) {
+    throw Error("calibration file '" + path + "': cam_from_lidar: " + e.what());
+  }
+}
+
+void WriteTruthJson(const std::string& path, const Rigid3d& cam_from_lidar) {
+  OrderedJson doc;
+  doc["cam_from_lidar"] = MatrixToJson(cam_from_lidar.ToMatrix4());
+  try {
+    RequireAllFinite(doc, "");
+  } catch (const Error& e) {
+    throw Error("cannot write '" + path + "': " + e.what());
+  }
+  WriteTextFileAtomically(path, Dump(doc));
+}
+
+}  // namespace regcal

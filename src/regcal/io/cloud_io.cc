@@ -1,0 +1,714 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// PCD and PLY bodies are decoded by PCL into a pcl::PCLPointCloud2, which
+// keeps every field with its own type, so that x y z, intensity, ring and
+// label are taken whatever their storage type. PCL trusts the header: it
+// allocates POINTS x point size before reading, and for ascii PCD it fills
+// malformed lines with zeros after a warning. So every file is first checked
+// here (header pre-scan against the file size; ascii lines token by token),
+// and PCL only decodes files already known to be consistent.
+#include "regcal/io/cloud_io.h"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "regcal/core/error.h"
+#include "regcal/io/atomic_file.h"
+#include "regcal/io/ply_header.h"
+
+namespace regcal {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr size_t kMaxPcdHeaderBytes = 1 << 20;
+// LZF encodes at most 264 bytes in a 3-byte back reference.
+constexpr double kMaxLzfExpansion = 100.0;
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+uint64_t FileSize(const std::string& path) {
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw Error("cannot get the size of '" + path + "': " + ec.message());
+  return size;
+}
+
+// True when `token` is a whole number as PCL's ascii reader would accept it
+// (a decimal number, "nan" or "inf", optional leading '+').
+bool IsNumberToken(const char* first, const char* last) {
+  if (first != last && *first == '+') ++first;
+  if (first == last) return false;
+  double value;
+  const auto result = std::from_chars(first, last, value);
+  return result.ec == std::errc() && result.ptr == last;
+}
+
+// Refuses, before any allocation, a body that is shorter than the header's
+// counts need: an absurd count (needed far beyond the file) reads as a
+// corrupt header, a small shortfall as a truncated file.
+void CheckBodySize(const std::string& path, const std::string& format, long double needed,
+                   uint64_t available, uint64_t points, double absurd_factor) {
+  if (needed <= static_cast<long double>(available)) return;
+  std::ostringstream s;
+  s << format << " file '" << path << "': its header announces " << points << " points";
+  if (needed > absurd_factor * static_cast<long double>(available) + 1024.0L) {
+    s << ", which cannot fit in the " << available << " bytes that follow the header; the "
+      << "header is corrupt, re-export the file";
+  } else {
+    s << " (" << static_cast<unsigned long long>(needed) << " bytes) but only " << available
+      << " bytes follow the header; the file is truncated, copy it again";
+  }
+  throw Error(s.str());
+}
+
+// ---------------------------------------------------------------- PCD ----
+
+struct PcdHeader {
+  std::vector<std::string> fields;
+  std::vector<int> sizes;
+  std::vector<char> types;
+  std::vector<int> counts;
+  uint64_t width = 0, height = 0, points = 0;
+  std::string data;  // ascii | binary | binary_compressed
+  uint64_t data_offset = 0;
+  uint64_t PointBytes() const {
+    uint64_t bytes = 0;
+    for (size_t i = 0; i < sizes.size(); ++i) bytes += static_cast<uint64_t>(sizes[i]) * counts[i];
+    return bytes;
+  }
+  int ValuesPerPoint() const {
+    int n = 0;
+    for (const int c : counts) n += c;
+    return n;
+  }
+};
+
+bool LooksLikePcd(const std::string& prefix) {
+  return prefix.compare(0, 6, "# .PCD") == 0 || prefix.compare(0, 8, "VERSION ") == 0 ||
+         prefix.compare(0, 7, "FIELDS ") == 0;
+}
+
+bool ParseUnsigned(const std::string& text, uint64_t* value) {
+  if (text.empty()) return false;
+  const auto result = std::from_chars(text.data(), text.data() + text.size(), *value);
+  return result.ec == std::errc() && result.ptr == text.data() + text.size();
+}
+
+// Parses the PCD header (up to and including the DATA line) and checks it is
+// consistent in itself; does not look at the body.
+PcdHeader ReadPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  PcdHeader h;
+  auto fail = [&](int line_number, const std::string& what) {
+    std::ostringstream s;
+    s << "PCD file '" << path << "' has a malformed header";
+    if (line_number > 0) s << " (line " << line_number << ")";
+    s << ": " << what << "; re-export it as a standard PCD v0.7 file";
+    throw Error(s.str());
+  };
+  bool have_size = false, have_type = false, have_count = false, have_width = false,
+       have_height = false, have_points = false;
+  std::string line;
+  int line_number = 0;
+  uint64_t consumed = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    consumed += line.size() + 1;
+    if (consumed > kMaxPcdHeaderBytes) fail(0, "no DATA line within its first 1 MB");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream tokens(line);
+    std::string key;
+    tokens >> key;
+    if (key.empty() || key[0] == '#') continue;
+    std::vector<std::string> values;
+    for (std::string v; tokens >> v;) values.push_back(v);
+    auto need_fields = [&]() {
+      if (h.fields.empty()) fail(line_number, key + " comes before FIELDS");
+      if (values.size() != h.fields.size()) {
+        std::ostringstream s;
+        s << key << " has " << values.size() << " entries but FIELDS has " << h.fields.size();
+        fail(line_number, s.str());
+      }
+    };
+    if (key == "VERSION" || key == "VIEWPOINT") {
+      continue;
+    } else if (key == "FIELDS" || key == "COLUMNS") {
+      if (values.empty()) fail(line_number, "FIELDS names no field");
+      h.fields = values;
+    } else if (key == "SIZE") {
+      need_fields();
+      for (const std::string& v : values) {
+        uint64_t size = 0;
+        if (!ParseUnsigned(v, &size) || (size != 1 && size != 2 && size != 4 && size != 8)) {
+          fail(line_number, "SIZE '" + v + "' is not 1, 2, 4 or 8");
+        }
+        h.sizes.push_back(static_cast<int>(size));
+      }
+      have_size = true;
+    } else if (key == "TYPE") {
+      need_fields();
+      for (const std::string& v : values) {
+        if (v != "F" && v != "I" && v != "U")
+          fail(line_number, "TYPE '" + v + "' is not F, I or U");
+        h.types.push_back(v[0]);
+      }
+      have_type = true;
+    } else if (key == "COUNT") {
+      need_fields();
+      for (const std::string& v : values) {
+        uint64_t count = 0;
+        if (!ParseUnsigned(v, &count) || count < 1 || count > 1000000) {
+          fail(line_number, "COUNT '" + v + "' is not a positive count");
+        }
+        h.counts.push_back(static_cast<int>(count));
+      }
+      have_count = true;
+    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      uint64_t value = 0;
+      if (values.size() != 1 || !ParseUnsigned(values[0], &value)) {
+        fail(line_number, key + " must be one non-negative integer");
+      }
+      if (key == "WIDTH") {
+        h.width = value;
+        have_width = true;
+      } else if (key == "HEIGHT") {
+        h.height = value;
+        have_height = true;
+      } else {
+        h.points = value;
+        have_points = true;
+      }
+    } else if (key == "DATA") {
+      if (values.size() != 1 ||
+          (values[0] != "ascii" && values[0] != "binary" && values[0] != "binary_compressed")) {
+        fail(line_number, "DATA must be ascii, binary or binary_compressed");
+      }
+      h.data = values[0];
+      h.data_offset = consumed;
+      break;
+    } else {
+      fail(line_number, "unknown header line '" + line.substr(0, 40) + "'");
+    }
+  }
+  if (line_number == 0) {
+    throw Error("PCD file '" + path + "' is empty; give a point cloud file");
+  }
+  if (h.data.empty()) fail(0, "no DATA line (the header is incomplete or the file truncated)");
+  if (h.fields.empty()) fail(0, "no FIELDS line");
+  if (!have_size || !have_type) fail(0, "SIZE and TYPE lines are required");
+  if (!have_count) h.counts.assign(h.fields.size(), 1);
+  for (size_t i = 0; i < h.fields.size(); ++i) {
+    if (h.types[i] == 'F' && h.sizes[i] != 4 && h.sizes[i] != 8) {
+      fail(0, "field '" + h.fields[i] + "' is a float of " + std::to_string(h.sizes[i]) +
+                  " bytes (only 4 or 8 exist)");
+    }
+  }
+  if (!have_width && !have_height) {
+    h.width = h.points;
+    h.height = 1;
+  }
+  if (!have_height) h.height = 1;
+  if (!have_points) {
+    if (h.height != 0 && h.width > std::numeric_limits<uint64_t>::max() / h.height) {
+      fail(0, "WIDTH x HEIGHT overflows");
+    }
+    h.points = h.width * h.height;
+  }
+  if (h.height != 0 && h.width > std::numeric_limits<uint64_t>::max() / h.height) {
+    fail(0, "WIDTH x HEIGHT overflows");
+  }
+  if (h.width * h.height != h.points) {
+    std::ostringstream s;
+    s << "WIDTH (" << h.width << ") x HEIGHT (" << h.height << ") differs from POINTS (" << h.points
+      << ")";
+    fail(0, s.str());
+  }
+  for (const char* axis : {"x", "y", "z"}) {
+    if (std::find(h.fields.begin(), h.fields.end(), axis) == h.fields.end()) {
+      fail(0, std::string("no field '") + axis + "' (a cloud needs x y z)");
+    }
+  }
+  return h;
+}
+
+// Checks that the body holds what the header announces: byte counts for
+// binary data, and for ascii every line (number of values, each a number).
+void CheckPcdBody(const std::string& path, const PcdHeader& h) {
+  const uint64_t file_size = FileSize(path);
+  const uint64_t available = file_size > h.data_offset ? file_size - h.data_offset : 0;
+  const long double needed =
+      static_cast<long double>(h.points) * static_cast<long double>(h.PointBytes());
+  if (h.points == 0) {
+    throw Error("PCD file '" + path + "' holds no points (POINTS 0); give a non-empty cloud");
+  }
+  if (h.points > std::numeric_limits<uint32_t>::max()) {
+    CheckBodySize(path, "PCD", std::numeric_limits<long double>::max(), available, h.points, 1);
+  }
+  if (h.data == "binary") {
+    CheckBodySize(path, "PCD", needed, available, h.points, 2.0);
+    return;
+  }
+  if (h.data == "binary_compressed") {
+    // Compressed data is smaller than what it unpacks to, but by a bounded
+    // factor: refuse counts that no compressed body of this size can hold.
+    if (needed > kMaxLzfExpansion * static_cast<long double>(available) + 1024.0L) {
+      CheckBodySize(path, "PCD", needed, available, h.points, kMaxLzfExpansion);
+    }
+    if (available < 8) {
+      throw Error("PCD file '" + path + "' ends before its compressed data block; the file is " +
+                  "truncated, copy it again");
+    }
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(h.data_offset));
+    unsigned char raw[8];
+    in.read(reinterpret_cast<char*>(raw), 8);
+    const uint64_t compressed = raw[0] | raw[1] << 8 | raw[2] << 16 | uint64_t{raw[3]} << 24;
+    const uint64_t uncompressed = raw[4] | raw[5] << 8 | raw[6] << 16 | uint64_t{raw[7]} << 24;
+    if (compressed > available - 8) {
+      std::ostringstream s;
+      s << "PCD file '" << path << "': its compressed block announces " << compressed
+        << " bytes but only " << available - 8 << " follow; the file is truncated, copy it again";
+      throw Error(s.str());
+    }
+    if (static_cast<long double>(uncompressed) != needed) {
+      std::ostringstream s;
+      s << "PCD file '" << path << "': its compressed block unpacks to " << uncompressed
+        << " bytes but " << h.points << " points of " << h.PointBytes() << " bytes need "
+        << static_cast<unsigned long long>(needed) << "; the file is corrupt, re-export it";
+      throw Error(s.str());
+    }
+    if (static_cast<double>(uncompressed) >
+        kMaxLzfExpansion * static_cast<double>(compressed) + 64) {
+      std::ostringstream s;
+      s << "PCD file '" << path << "': " << compressed << " compressed bytes cannot unpack to "
+        << uncompressed << "; the file is corrupt, re-export it";
+      throw Error(s.str());
+    }
+    return;
+  }
+  // ascii: at least one character and one separator per value.
+  const long double min_chars =
+      static_cast<long double>(h.points) * (2.0L * h.ValuesPerPoint()) - 1.0L;
+  CheckBodySize(path, "PCD", min_chars, available, h.points, 2.0);
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(h.data_offset));
+  const int values_per_point = h.ValuesPerPoint();
+  std::string line;
+  uint64_t point = 0;
+  uint64_t line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    if (point >= h.points) {
+      std::ostringstream s;
+      s << "PCD file '" << path << "' has more data lines than the " << h.points
+        << " points its header announces; fix POINTS / WIDTH or re-export the file";
+      throw Error(s.str());
+    }
+    int tokens = 0;
+    const char* c = line.data();
+    const char* end = line.data() + line.size();
+    while (c < end) {
+      while (c < end && (*c == ' ' || *c == '\t')) ++c;
+      if (c == end) break;
+      const char* start = c;
+      while (c < end && *c != ' ' && *c != '\t') ++c;
+      if (!IsNumberToken(start, c)) {
+        std::ostringstream s;
+        s << "PCD file '" << path << "': point " << point << " (data line " << line_number
+          << ") holds '" << std::string(start, c).substr(0, 30)
+          << "' where a number is expected; the file is corrupt";
+        throw Error(s.str());
+      }
+      ++tokens;
+    }
+    if (tokens != values_per_point) {
+      std::ostringstream s;
+      s << "PCD file '" << path << "': point " << point << " (data line " << line_number << ") has "
+        << tokens << " values but the header's fields need " << values_per_point
+        << "; the file is corrupt or truncated";
+      throw Error(s.str());
+    }
+    ++point;
+  }
+  if (point < h.points) {
+    std::ostringstream s;
+    s << "PCD file '" << path << "' holds only " << point << " of the " << h.points
+      << " points its header announces; the file is truncated, copy it again";
+    throw Error(s.str());
+  }
+}
+
+// ---------------------------------------------------------------- PLY ----
+
+// Checks a PLY cloud's header against the file before PCL reads it.
+uint64_t CheckPlyCloud(const std::string& path) {
+  const internal::PlyHeader header = internal::ReadPlyHeader(path);
+  internal::CheckPlyBodySize(header, path);
+  const internal::PlyElement* vertex = header.Find("vertex");
+  if (vertex == nullptr || vertex->count == 0) {
+    throw Error("PLY file '" + path + "' has no vertices; give a point cloud");
+  }
+  for (const char* axis : {"x", "y", "z"}) {
+    const int p = vertex->FindProperty(axis);
+    if (p < 0 || vertex->properties[p].is_list) {
+      throw Error("PLY file '" + path + "': the vertex element has no scalar property '" +
+                  std::string(axis) + "' (a cloud needs x y z)");
+    }
+  }
+  if (vertex->count > std::numeric_limits<uint32_t>::max()) {
+    throw Error("PLY file '" + path + "' has more vertices than a cloud can hold");
+  }
+  if (header.format == internal::PlyFormat::kAscii) {
+    // One record per line (PLY ascii): count the non-empty lines.
+    uint64_t records = 0;
+    for (const internal::PlyElement& e : header.elements) records += e.count;
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(header.body_offset));
+    uint64_t lines = 0;
+    std::string line;
+    while (lines < records && std::getline(in, line)) {
+      if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
+    }
+    if (lines < records) {
+      std::ostringstream s;
+      s << "PLY file '" << path << "' holds " << lines << " data lines but its header announces "
+        << records << " records; the file is truncated, copy it again";
+      throw Error(s.str());
+    }
+  }
+  return vertex->count;
+}
+
+// ------------------------------------------------------ PCLPointCloud2 ----
+
+struct FieldRef {
+  int offset = -1;
+  uint8_t datatype = 0;
+  bool found() const { return offset >= 0; }
+};
+
+FieldRef FindField(const pcl::PCLPointCloud2& cloud, const std::string& name) {
+  FieldRef ref;
+  for (const pcl::PCLPointField& f : cloud.fields) {
+    if (f.name == name && f.count >= 1) {
+      ref.offset = static_cast<int>(f.offset);
+      ref.datatype = f.datatype;
+      return ref;
+    }
+  }
+  return ref;
+}
+
+template <typename T>
+double Load(const uint8_t* p) {
+  T value;
+  std::memcpy(&value, p, sizeof(T));
+  return static_cast<double>(value);
+}
+
+double ValueOf(const uint8_t* point, const FieldRef& field) {
+  const uint8_t* p = point + field.offset;
+  switch (field.datatype) {
+    case pcl::PCLPointField::INT8:
+      return Load<int8_t>(p);
+    case pcl::PCLPointField::UINT8:
+      return Load<uint8_t>(p);
+    case pcl::PCLPointField::INT16:
+      return Load<int16_t>(p);
+    case pcl::PCLPointField::UINT16:
+      return Load<uint16_t>(p);
+    case pcl::PCLPointField::INT32:
+      return Load<int32_t>(p);
+    case pcl::PCLPointField::UINT32:
+      return Load<uint32_t>(p);
+    case pcl::PCLPointField::INT64:
+      return Load<int64_t>(p);
+    case pcl::PCLPointField::UINT64:
+      return Load<uint64_t>(p);
+    case pcl::PCLPointField::FLOAT32:
+      return Load<float>(p);
+    case pcl::PCLPointField::FLOAT64:
+      return Load<double>(p);
+    case pcl::PCLPointField::BOOL:
+      return Load<uint8_t>(p);
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+int FieldBytes(uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8:
+    case pcl::PCLPointField::BOOL:
+      return 1;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16:
+      return 2;
+    case pcl::PCLPointField::INT32:
+    case pcl::PCLPointField::UINT32:
+    case pcl::PCLPointField::FLOAT32:
+      return 4;
+    case pcl::PCLPointField::INT64:
+    case pcl::PCLPointField::UINT64:
+    case pcl::PCLPointField::FLOAT64:
+      return 8;
+  }
+  return 0;
+}
+
+// An integer field value (ring, label) as int; refuses fractions and values
+// outside int.
+int IntegerValue(double value, const std::string& field, uint64_t index, const std::string& path) {
+  if (!(value == std::floor(value)) || value < std::numeric_limits<int>::min() ||
+      value > std::numeric_limits<int>::max()) {
+    std::ostringstream s;
+    s << "point cloud '" << path << "': field '" << field << "' of point " << index << " is "
+      << value << ", not an integer; '" << field << "' must hold whole numbers";
+    throw Error(s.str());
+  }
+  return static_cast<int>(value);
+}
+
+// Converts a decoded cloud, dropping points with a non-finite coordinate.
+PointCloud FromPclCloud(const pcl::PCLPointCloud2& blob, const std::string& path,
+                        uint64_t expected_points) {
+  const uint64_t n = static_cast<uint64_t>(blob.width) * blob.height;
+  if (n != expected_points) {
+    std::ostringstream s;
+    s << "point cloud '" << path << "': decoded " << n << " points but the header announces "
+      << expected_points << "; the file is corrupt, re-export it";
+    throw Error(s.str());
+  }
+  const FieldRef fx = FindField(blob, "x"), fy = FindField(blob, "y"), fz = FindField(blob, "z");
+  if (!fx.found() || !fy.found() || !fz.found()) {
+    throw Error("point cloud '" + path + "' has no x y z fields");
+  }
+  const FieldRef fi = FindField(blob, "intensity");
+  const FieldRef fr = FindField(blob, "ring");
+  const FieldRef fl = FindField(blob, "label");
+  for (const FieldRef* f : {&fx, &fy, &fz, &fi, &fr, &fl}) {
+    if (f->found() &&
+        (FieldBytes(f->datatype) == 0 ||
+         static_cast<uint64_t>(f->offset) + FieldBytes(f->datatype) > blob.point_step)) {
+      throw Error("point cloud '" + path + "' has a field of an unsupported type or layout");
+    }
+  }
+  if (blob.height > 0 && (static_cast<uint64_t>(blob.row_step) * blob.height > blob.data.size() ||
+                          static_cast<uint64_t>(blob.point_step) * blob.width > blob.row_step)) {
+    throw Error("point cloud '" + path + "': the decoded data is shorter than its points; the " +
+                "file is corrupt, re-export it");
+  }
+  PointCloud cloud;
+  cloud.xyz.reserve(n);
+  if (fi.found()) cloud.intensity.reserve(n);
+  if (fr.found()) cloud.ring.reserve(n);
+  if (fl.found()) cloud.label.reserve(n);
+  uint64_t dropped = 0;
+  for (uint64_t row = 0; row < blob.height; ++row) {
+    for (uint64_t col = 0; col < blob.width; ++col) {
+      const uint8_t* point = blob.data.data() + row * blob.row_step + col * blob.point_step;
+      const Eigen::Vector3d p(ValueOf(point, fx), ValueOf(point, fy), ValueOf(point, fz));
+      if (!p.allFinite()) {
+        ++dropped;
+        continue;
+      }
+      const uint64_t index = row * blob.width + col;
+      cloud.xyz.push_back(p);
+      if (fi.found()) cloud.intensity.push_back(static_cast<float>(ValueOf(point, fi)));
+      if (fr.found()) cloud.ring.push_back(IntegerValue(ValueOf(point, fr), "ring", index, path));
+      if (fl.found()) {
+        cloud.label.push_back(IntegerValue(ValueOf(point, fl), "label", index, path));
+      }
+    }
+  }
+  if (cloud.xyz.empty()) {
+    std::ostringstream s;
+    s << "point cloud '" << path << "': none of its " << n
+      << " points has finite coordinates (all NaN or infinite); give a cloud with valid points";
+    throw Error(s.str());
+  }
+  if (dropped > 0) {
+    std::ostringstream s;
+    s << "point cloud '" << path << "': dropped " << dropped << " of " << n
+      << " points with a non-finite coordinate (NaN or infinity)";
+    Warn(s.str());
+  }
+  return cloud;
+}
+
+PointCloud ReadPcd(const std::string& path) {
+  const PcdHeader header = ReadPcdHeader(path);
+  CheckPcdBody(path, header);
+  pcl::PCLPointCloud2 blob;
+  pcl::PCDReader reader;
+  int rc = -1;
+  try {
+    rc = reader.read(path, blob);
+  } catch (const std::exception& e) {
+    throw Error("PCD file '" + path + "' could not be decoded (" + e.what() +
+                "); re-export it as a standard PCD file");
+  }
+  if (rc < 0) {
+    throw Error("PCD file '" + path + "' could not be decoded (see PCL's message above); " +
+                "re-export it as a standard PCD file");
+  }
+  return FromPclCloud(blob, path, header.points);
+}
+
+PointCloud ReadPly(const std::string& path) {
+  const uint64_t vertices = CheckPlyCloud(path);
+  pcl::PCLPointCloud2 blob;
+  pcl::PLYReader reader;
+  int rc = -1;
+  try {
+    rc = reader.read(path, blob);
+  } catch (const std::exception& e) {
+    throw Error("PLY file '" + path + "' could not be decoded (" + e.what() +
+                "); re-export it as a standard PLY file");
+  }
+  if (rc < 0) {
+    throw Error("PLY file '" + path + "' could not be decoded (see PCL's message above); " +
+                "re-export it as a standard PLY file");
+  }
+  return FromPclCloud(blob, path, vertices);
+}
+
+float LittleEndianFloat(const char* p) {
+  unsigned char b[4];
+  std::memcpy(b, p, 4);
+  const uint32_t bits =
+      uint32_t{b[0]} | uint32_t{b[1]} << 8 | uint32_t{b[2]} << 16 | uint32_t{b[3]} << 24;
+  float value;
+  std::memcpy(&value, &bits, 4);
+  return value;
+}
+
+PointCloud ReadKittiBin(const std::string& path) {
+  const uint64_t size = FileSize(path);
+  if (size == 0) {
+    throw Error("KITTI scan '" + path + "' is empty; give a scan with points");
+  }
+  if (size % 16 != 0) {
+    std::ostringstream s;
+    s << "KITTI scan '" << path << "' has " << size
+      << " bytes, not a multiple of 16 (float32 x y z intensity per point); the file is "
+      << "truncated or not a KITTI .bin scan";
+    throw Error(s.str());
+  }
+  const std::string bytes = ReadFileBytes(path, "KITTI scan");
+  if (bytes.size() != size) {
+    throw Error("KITTI scan '" + path + "' changed size while being read; try again");
+  }
+  const uint64_t n = size / 16;
+  PointCloud cloud;
+  cloud.xyz.reserve(n);
+  cloud.intensity.reserve(n);
+  uint64_t dropped = 0;
+  for (uint64_t i = 0; i < n; ++i) {
+    const char* p = bytes.data() + 16 * i;
+    const Eigen::Vector3d xyz(LittleEndianFloat(p), LittleEndianFloat(p + 4),
+                              LittleEndianFloat(p + 8));
+    if (!xyz.allFinite()) {
+      ++dropped;
+      continue;
+    }
+    cloud.xyz.push_back(xyz);
+    cloud.intensity.push_back(LittleEndianFloat(p + 12));
+  }
+  if (cloud.xyz.empty()) {
+    std::ostringstream s;
+    s << "point cloud '" << path << "': none of its " << n
+      << " points has finite coordinates (all NaN or infinite); give a cloud with valid points";
+    throw Error(s.str());
+  }
+  if (dropped > 0) {
+    std::ostringstream s;
+    s << "point cloud '" << path << "': dropped " << dropped << " of " << n
+      << " points with a non-finite coordinate (NaN or infinity)";
+    Warn(s.str());
+  }
+  return cloud;
+}
+
+}  // namespace
+
+PointCloud ReadPointCloud(const std::string& path) {
+  RequireReadableFile(path, "point cloud");
+  std::string prefix(16, '\0');
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.read(&prefix[0], static_cast<std::streamsize>(prefix.size()));
+    prefix.resize(static_cast<size_t>(in.gcount()));
+  }
+  if (prefix.empty()) {
+    throw Error("point cloud '" + path + "' is empty; give a PCD, PLY or KITTI .bin file");
+  }
+  if (internal::LooksLikePly(prefix)) return ReadPly(path);
+  const std::string extension = Lower(fs::path(path).extension().string());
+  if (LooksLikePcd(prefix) || (extension == ".pcd" && prefix[0] == '#')) return ReadPcd(path);
+  if (extension == ".bin") return ReadKittiBin(path);
+  if (extension == ".pcd") {
+    throw Error("point cloud '" + path + "' does not start with a PCD header (VERSION / " +
+                "FIELDS lines); it is not a PCD file");
+  }
+  if (extension == ".ply") {
+    throw Error("point cloud '" + path + "' does not start with 'ply'; it is not a PLY file");
+  }
+  throw Error("point cloud '" + path + "' is in an unknown format; give a PCD, PLY or KITTI " +
+              ".bin (float32 x y z intensity) file");
+}
+
+void WritePointCloudPly(const std::string& path, const PointCloud& cloud) {
+  const size_t n = cloud.size();
+  auto check = [&](size_t size, const char* field) {
+    if (size != 0 && size != n) {
+      throw Error("cannot write cloud '" + path + "': " + std::to_string(size) + " " + field +
+                  " values for " + std::to_string(n) + " points");
+    }
+  };
+  check(cloud.intensity.size(), "intensity");
+  check(cloud.ring.size(), "ring");
+  check(cloud.label.size(), "label");
+  const bool has_i = !cloud.intensity.empty(), has_r = !cloud.ring.empty(),
+             has_l = !cloud.label.empty();
+  std::ostringstream head;
+  head << "ply\nformat binary_little_endian 1.0\ncomment written by regcal\n"
+       << "element vertex " << n << "\n"
+       << "property float x\nproperty float y\nproperty float z\n";
+  if (has_i) head << "property float intensity\n";
+  if (has_r) head << "property int ring\n";
+  if (has_l) head << "property int label\n";
+  head << "end_header\n";
+  std::string bytes = head.str();
+  bytes.reserve(bytes.size() + n * (12 + 4 * (has_i + has_r + has_l)));
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      internal::AppendLittleEndian<float>(static_cast<float>(cloud.xyz[i][k]), &bytes);
+    }
+    if (has_i) internal::AppendLittleEndian<float>(cloud.intensity[i], &bytes);
+    if (has_r) internal::AppendLittleEndian<int32_t>(cloud.ring[i], &bytes);
+    if (has_l) internal::AppendLittleEndian<int32_t>(cloud.label[i], &bytes);
+  }
+  WriteTextFileAtomically(path, bytes);
+}
+
+}  // namespace regcal

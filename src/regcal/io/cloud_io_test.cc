@@ -1,0 +1,392 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/io/cloud_io.h"
+
+#include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+#include <pcl/register_point_struct.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "regcal/core/error.h"
+#include "regcal/io/io_test_util.h"
+#include "regcal/io/mesh_io.h"
+
+// A point with the fields of a spinning lidar with region labels, ring as
+// uint16 (as Velodyne drivers write it) and label as int32.
+struct PointXYZIRL {
+  PCL_ADD_POINT4D;
+  float intensity;
+  std::uint16_t ring;
+  std::int32_t label;
+  PCL_MAKE_ALIGNED_OPERATOR_NEW
+} EIGEN_ALIGN16;
+POINT_CLOUD_REGISTER_POINT_STRUCT(PointXYZIRL,
+                                  (float, x, x)(float, y, y)(float, z, z)(float, intensity,
+                                                                          intensity)(
+                                      std::uint16_t, ring, ring)(std::int32_t, label, label))
+
+namespace regcal {
+namespace {
+
+namespace fs = std::filesystem;
+using test::ErrorMessage;
+using test::TempDir;
+using test::WriteFile;
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Values exactly representable in float and in 8 significant digits, so that
+// every format (including ascii) must give them back exactly.
+pcl::PointCloud<PointXYZIRL> MakePclCloud(int n) {
+  pcl::PointCloud<PointXYZIRL> cloud;
+  for (int i = 0; i < n; ++i) {
+    PointXYZIRL p;
+    p.x = 0.25f * i;
+    p.y = -1.5f + 0.125f * i;
+    p.z = 10.0f - 0.5f * i;
+    p.intensity = 0.5f * (i % 7);
+    p.ring = static_cast<std::uint16_t>(i % 16);
+    p.label = i % 4;
+    cloud.push_back(p);
+  }
+  return cloud;
+}
+
+void ExpectMatchesPcl(const PointCloud& cloud, const pcl::PointCloud<PointXYZIRL>& expected) {
+  ASSERT_EQ(cloud.size(), expected.size());
+  ASSERT_EQ(cloud.intensity.size(), expected.size());
+  ASSERT_EQ(cloud.ring.size(), expected.size());
+  ASSERT_EQ(cloud.label.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(cloud.xyz[i].x(), expected[i].x) << i;
+    EXPECT_EQ(cloud.xyz[i].y(), expected[i].y) << i;
+    EXPECT_EQ(cloud.xyz[i].z(), expected[i].z) << i;
+    EXPECT_EQ(cloud.intensity[i], expected[i].intensity) << i;
+    EXPECT_EQ(cloud.ring[i], expected[i].ring) << i;
+    EXPECT_EQ(cloud.label[i], expected[i].label) << i;
+  }
+}
+
+PointCloud MakeCloud(int n) {
+  PointCloud cloud;
+  for (int i = 0; i < n; ++i) {
+    cloud.xyz.emplace_back(0.5 * i, 1.0 - 0.25 * i, 3.0 + 0.125 * i);
+    cloud.intensity.push_back(static_cast<float>(i) * 2.0f);
+    cloud.ring.push_back(i % 32);
+    cloud.label.push_back(i % 5 == 0 ? 0 : 7 + i % 3);
+  }
+  return cloud;
+}
+
+std::string FloatBytes(const std::vector<float>& values) {
+  std::string bytes(values.size() * 4, '\0');
+  std::memcpy(&bytes[0], values.data(), bytes.size());
+  return bytes;
+}
+
+TEST(CloudIo, PlyRoundTripKeepsAllFields) {
+  TempDir dir;
+  const PointCloud cloud = MakeCloud(40);
+  WritePointCloudPly(dir / "cloud.ply", cloud);
+  const PointCloud back = ReadPointCloud(dir / "cloud.ply");
+  ASSERT_EQ(back.size(), cloud.size());
+  ASSERT_EQ(back.intensity.size(), cloud.size());
+  ASSERT_EQ(back.ring, cloud.ring);
+  ASSERT_EQ(back.label, cloud.label);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    EXPECT_EQ(back.xyz[i], cloud.xyz[i]) << i;  // exactly representable in float
+    EXPECT_EQ(back.intensity[i], cloud.intensity[i]) << i;
+  }
+}
+
+TEST(CloudIo, PlyWithoutOptionalFieldsLeavesThemEmpty) {
+  TempDir dir;
+  PointCloud cloud;
+  cloud.xyz = {{1, 2, 3}, {4, 5, 6}};
+  WritePointCloudPly(dir / "xyz.ply", cloud);
+  const PointCloud back = ReadPointCloud(dir / "xyz.ply");
+  EXPECT_EQ(back.size(), 2u);
+  EXPECT_TRUE(back.intensity.empty());
+  EXPECT_TRUE(back.ring.empty());
+  EXPECT_TRUE(back.label.empty());
+}
+
+// A mesh PLY read as a cloud gives its vertices (double x y z), faces ignored.
+TEST(CloudIo, MeshPlyGivesItsVertices) {
+  TempDir dir;
+  TriangleMesh mesh;
+  mesh.vertices = {{0.1, 0.2, 5}, {1, 0, 5}, {1, 1, 5.5}};
+  mesh.faces = {{0, 1, 2}};
+  WritePlyMesh(dir / "mesh.ply", mesh);
+  const PointCloud cloud = ReadPointCloud(dir / "mesh.ply");
+  ASSERT_EQ(cloud.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(cloud.xyz[i], mesh.vertices[i]);  // doubles kept
+}
+
+TEST(CloudIo, AsciiPlyWithSmallIntegerTypes) {
+  TempDir dir;
+  WriteFile(dir / "a.ply",
+            "ply\nformat ascii 1.0\ncomment hand written\nelement vertex 3\n"
+            "property double x\nproperty double y\nproperty double z\n"
+            "property ushort ring\nproperty uchar label\nend_header\n"
+            "1.5 2 3 4 1\n-1 0.25 7 15 0\n0 0 1e3 65535 255\n");
+  const PointCloud cloud = ReadPointCloud(dir / "a.ply");
+  ASSERT_EQ(cloud.size(), 3u);
+  EXPECT_EQ(cloud.xyz[0], Eigen::Vector3d(1.5, 2, 3));
+  EXPECT_EQ(cloud.xyz[2], Eigen::Vector3d(0, 0, 1000));
+  EXPECT_EQ(cloud.ring, (std::vector<int>{4, 15, 65535}));
+  EXPECT_EQ(cloud.label, (std::vector<int>{1, 0, 255}));
+  EXPECT_TRUE(cloud.intensity.empty());
+}
+
+class PcdFormats : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PcdFormats, RoundTripWithRingAndLabel) {
+  TempDir dir;
+  const std::string path = dir / "cloud.pcd";
+  const pcl::PointCloud<PointXYZIRL> cloud = MakePclCloud(57);
+  int rc = -1;
+  if (GetParam() == "ascii") rc = pcl::io::savePCDFileASCII(path, cloud);
+  if (GetParam() == "binary") rc = pcl::io::savePCDFileBinary(path, cloud);
+  if (GetParam() == "binary_compressed") rc = pcl::io::savePCDFileBinaryCompressed(path, cloud);
+  ASSERT_EQ(rc, 0);
+  ASSERT_NE(test::ReadFile(path).find("DATA " + GetParam() + "\n"), std::string::npos);
+  ExpectMatchesPcl(ReadPointCloud(path), cloud);
+}
+
+TEST_P(PcdFormats, TruncatedFileIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "cut.pcd";
+  const pcl::PointCloud<PointXYZIRL> cloud = MakePclCloud(200);
+  if (GetParam() == "ascii") pcl::io::savePCDFileASCII(path, cloud);
+  if (GetParam() == "binary") pcl::io::savePCDFileBinary(path, cloud);
+  if (GetParam() == "binary_compressed") pcl::io::savePCDFileBinaryCompressed(path, cloud);
+  // Cut in the last tenth of the body (whole lines for ascii).
+  const uintmax_t size = fs::file_size(path);
+  uintmax_t cut = size - size / 20;
+  if (GetParam() == "ascii") {
+    const std::string text = test::ReadFile(path);
+    cut = text.rfind('\n', cut) + 1;
+  }
+  fs::resize_file(path, cut);
+  const std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "truncated");
+}
+
+INSTANTIATE_TEST_SUITE_P(AllEncodings, PcdFormats,
+                         ::testing::Values("ascii", "binary", "binary_compressed"));
+
+TEST(CloudIo, RealCompressedPcdWithUint16Rings) {
+  std::string folder = std::string(REGCAL_TEST_DATA_DIR) + "/calibanything-ours1";
+  if (!fs::exists(folder)) folder = "/work/shared/data/calibanything-ours1";
+  if (!fs::exists(folder + "/calib.pcd")) GTEST_SKIP() << "sample data not present";
+  ::testing::internal::CaptureStderr();  // PCL and regcal may warn
+  const PointCloud cloud = ReadPointCloud(folder + "/calib.pcd");
+  ::testing::internal::GetCapturedStderr();
+  // 101,340 points in the file (NOTICE.md); non-finite ones may be dropped.
+  EXPECT_LE(cloud.size(), 101340u);
+  EXPECT_GT(cloud.size(), 90000u);
+  ASSERT_EQ(cloud.ring.size(), cloud.size());
+  ASSERT_EQ(cloud.intensity.size(), cloud.size());
+  EXPECT_TRUE(cloud.label.empty());
+  const std::set<int> rings(cloud.ring.begin(), cloud.ring.end());
+  EXPECT_EQ(rings.size(), 64u);
+  EXPECT_EQ(*rings.begin(), 0);
+  EXPECT_EQ(*rings.rbegin(), 63);
+  for (const Eigen::Vector3d& p : cloud.xyz) ASSERT_LT(p.norm(), 500.0);
+}
+
+TEST(CloudIo, KittiBinIsFloatXyzIntensity) {
+  TempDir dir;
+  WriteFile(dir / "scan.bin", FloatBytes({1, 2, 3, 0.5f, -4, 5.5f, 6, 0.25f}));
+  const PointCloud cloud = ReadPointCloud(dir / "scan.bin");
+  ASSERT_EQ(cloud.size(), 2u);
+  EXPECT_EQ(cloud.xyz[1], Eigen::Vector3d(-4, 5.5, 6));
+  EXPECT_EQ(cloud.intensity, (std::vector<float>{0.5f, 0.25f}));
+  EXPECT_TRUE(cloud.ring.empty());
+}
+
+TEST(CloudIo, KittiBinWithPartialPointIsRefused) {
+  TempDir dir;
+  WriteFile(dir / "scan.bin", FloatBytes({1, 2, 3, 0.5f, 4}));  // 20 bytes
+  const std::string message = ErrorMessage([&]() { ReadPointCloud(dir / "scan.bin"); });
+  EXPECT_CONTAINS(message, dir / "scan.bin");
+  EXPECT_CONTAINS(message, "multiple of 16");
+}
+
+TEST(CloudIo, MissingFileIsNamed) {
+  TempDir dir;
+  const std::string message = ErrorMessage([&]() { ReadPointCloud(dir / "nope.pcd"); });
+  EXPECT_CONTAINS(message, dir / "nope.pcd");
+  EXPECT_CONTAINS(message, "does not exist");
+}
+
+TEST(CloudIo, UnknownFormatIsRefused) {
+  TempDir dir;
+  WriteFile(dir / "cloud.xyz", "1 2 3\n");
+  const std::string message = ErrorMessage([&]() { ReadPointCloud(dir / "cloud.xyz"); });
+  EXPECT_CONTAINS(message, dir / "cloud.xyz");
+  EXPECT_CONTAINS(message, "unknown format");
+  WriteFile(dir / "empty.pcd", "");
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(dir / "empty.pcd"); }), "is empty");
+}
+
+TEST(CloudIo, MalformedPcdHeaderIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "bad.pcd";
+  WriteFile(path,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+            "POINTS 1\nDATA ascii\n1 2 3\n");
+  std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "malformed header");
+  EXPECT_CONTAINS(message, "SIZE has 2 entries");
+
+  WriteFile(path,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\n"
+            "POINTS 3\nDATA ascii\n1 2 3\n");
+  message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, "differs from POINTS");
+
+  WriteFile(path, "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nPOINTS 1\nDATA ascii\n1 2\n");
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "no field 'z'");
+
+  WriteFile(path, "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1\n");
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "no DATA line");
+}
+
+TEST(CloudIo, AsciiPcdWithGarbageValueIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "garbage.pcd";
+  WriteFile(path,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\n"
+            "HEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 five 6\n");
+  const std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "'five'");
+  EXPECT_CONTAINS(message, "point 1");
+  // A line with a missing value (PCL alone would fill it with zeros).
+  WriteFile(path,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\n"
+            "HEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4.0 6.0\n");
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "has 2 values");
+}
+
+TEST(CloudIo, AbsurdPointCountIsRefusedBeforeAllocating) {
+  TempDir dir;
+  const std::string pcd = dir / "huge.pcd";
+  WriteFile(pcd,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+            "WIDTH 1000000000000\nHEIGHT 1\nPOINTS 1000000000000\nDATA binary\n" +
+                FloatBytes({1, 2, 3}));
+  const auto start = std::chrono::steady_clock::now();
+  std::string message = ErrorMessage([&]() { ReadPointCloud(pcd); });
+  EXPECT_CONTAINS(message, pcd);
+  EXPECT_CONTAINS(message, "1000000000000 points");
+  EXPECT_CONTAINS(message, "header is corrupt");
+
+  const std::string compressed = dir / "huge_compressed.pcd";
+  WriteFile(compressed,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+            "WIDTH 100000000\nHEIGHT 1\nPOINTS 100000000\nDATA binary_compressed\n" +
+                std::string("\x10\x00\x00\x00\x00\x2d\x31\x01", 8) + std::string(16, 'a'));
+  message = ErrorMessage([&]() { ReadPointCloud(compressed); });
+  EXPECT_CONTAINS(message, compressed);
+  EXPECT_CONTAINS(message, "header is corrupt");
+
+  const std::string ply = dir / "huge.ply";
+  WriteFile(ply,
+            "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
+            "property float x\nproperty float y\nproperty float z\nend_header\n" +
+                FloatBytes({1, 2, 3}));
+  message = ErrorMessage([&]() { ReadPointCloud(ply); });
+  EXPECT_CONTAINS(message, ply);
+  EXPECT_CONTAINS(message, "1000000000000 vertex");
+  EXPECT_CONTAINS(message, "header is corrupt");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+}
+
+TEST(CloudIo, TruncatedPlyIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "cut.ply";
+  WritePointCloudPly(path, MakeCloud(100));
+  fs::resize_file(path, fs::file_size(path) - 7);
+  std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "truncated");
+
+  WriteFile(path,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nend_header\n1 2 3\n4 5 6\n");
+  message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "truncated");
+
+  WriteFile(path, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
+  message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "end_header");
+}
+
+TEST(CloudIo, NonFinitePointsAreDroppedWithOneWarning) {
+  TempDir dir;
+  const std::string path = dir / "nan.ply";
+  PointCloud cloud = MakeCloud(5);
+  cloud.xyz[1].y() = kNaN;
+  cloud.xyz[3].z() = std::numeric_limits<double>::infinity();
+  WritePointCloudPly(path, cloud);
+  ::testing::internal::CaptureStderr();
+  const PointCloud back = ReadPointCloud(path);
+  const std::string warnings = ::testing::internal::GetCapturedStderr();
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back.xyz[1], cloud.xyz[2]);
+  EXPECT_EQ(back.label, (std::vector<int>{cloud.label[0], cloud.label[2], cloud.label[4]}));
+  EXPECT_EQ(back.ring, (std::vector<int>{cloud.ring[0], cloud.ring[2], cloud.ring[4]}));
+  EXPECT_CONTAINS(warnings, path);
+  EXPECT_CONTAINS(warnings, "dropped 2 of 5 points");
+  // One warning line, not one per point.
+  EXPECT_EQ(std::count(warnings.begin(), warnings.end(), '\n'), 1) << warnings;
+}
+
+TEST(CloudIo, AllNonFiniteCloudIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "allnan.pcd";
+  pcl::PointCloud<PointXYZIRL> cloud = MakePclCloud(4);
+  for (auto& p : cloud) p.x = kNaN;
+  pcl::io::savePCDFileBinary(path, cloud);
+  const std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "none of its 4 points has finite coordinates");
+}
+
+TEST(CloudIo, FractionalLabelIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "label.ply";
+  WriteFile(path,
+            "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+            "property float z\nproperty float label\nend_header\n1 2 3 4\n1 2 3 2.5\n");
+  const std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "field 'label' of point 1");
+}
+
+TEST(CloudIo, WriterRefusesMismatchedFieldSizes) {
+  TempDir dir;
+  PointCloud cloud = MakeCloud(3);
+  cloud.label.pop_back();
+  const std::string message = ErrorMessage([&]() { WritePointCloudPly(dir / "x.ply", cloud); });
+  EXPECT_CONTAINS(message, "2 label values for 3 points");
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
+}
+
+}  // namespace
+}  // namespace regcal

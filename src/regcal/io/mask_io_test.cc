@@ -1,0 +1,104 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/io/mask_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "regcal/io/io_test_util.h"
+
+namespace regcal {
+namespace {
+
+namespace fs = std::filesystem;
+using test::ErrorMessage;
+using test::TempDir;
+
+cv::Mat1b MakeMask() {
+  cv::Mat1b mask = cv::Mat1b::zeros(48, 64);
+  cv::circle(mask, cv::Point(30, 20), 12, cv::Scalar(255), cv::FILLED);
+  mask(5, 60) = 255;
+  return mask;
+}
+
+TEST(MaskIo, PngRoundTripIsExact) {
+  TempDir dir;
+  const cv::Mat1b mask = MakeMask();
+  WriteMaskPng(dir / "m.png", mask);
+  const cv::Mat1b back = ReadMask(dir / "m.png", 64, 48);
+  ASSERT_EQ(back.size(), mask.size());
+  EXPECT_EQ(cv::countNonZero(back != mask), 0);
+}
+
+TEST(MaskIo, AnyNonzeroValueIsInside) {
+  TempDir dir;
+  cv::Mat1b grey = cv::Mat1b::zeros(10, 10);
+  grey(2, 3) = 1;
+  grey(7, 7) = 200;
+  cv::imwrite(dir / "grey.png", grey);
+  const cv::Mat1b mask = ReadMask(dir / "grey.png", 0, 0);  // size not checked
+  EXPECT_EQ(cv::countNonZero(mask), 2);
+  EXPECT_EQ(mask(2, 3), 255);
+  EXPECT_EQ(mask(7, 7), 255);
+}
+
+TEST(MaskIo, LabelImageSelectsOneValue) {
+  TempDir dir;
+  cv::Mat_<uint16_t> labels = cv::Mat_<uint16_t>::zeros(20, 30);
+  labels(cv::Rect(0, 0, 10, 10)) = 3;
+  labels(cv::Rect(10, 0, 5, 4)) = 300;  // needs 16 bits
+  cv::imwrite(dir / "labels.png", labels);
+  EXPECT_EQ(cv::countNonZero(ReadMask(dir / "labels.png", 30, 20, 3)), 100);
+  EXPECT_EQ(cv::countNonZero(ReadMask(dir / "labels.png", 30, 20, 300)), 20);
+  const std::string message = ErrorMessage([&]() { ReadMask(dir / "labels.png", 30, 20, 4); });
+  EXPECT_CONTAINS(message, dir / "labels.png");
+  EXPECT_CONTAINS(message, "no pixel of label 4");
+}
+
+TEST(MaskIo, WrongSizeIsRefused) {
+  TempDir dir;
+  WriteMaskPng(dir / "m.png", MakeMask());
+  const std::string message = ErrorMessage([&]() { ReadMask(dir / "m.png", 640, 480); });
+  EXPECT_CONTAINS(message, dir / "m.png");
+  EXPECT_CONTAINS(message, "64x48");
+  EXPECT_CONTAINS(message, "640x480");
+}
+
+TEST(MaskIo, EmptyMaskIsRefused) {
+  TempDir dir;
+  WriteMaskPng(dir / "empty.png", cv::Mat1b::zeros(8, 8));
+  const std::string message = ErrorMessage([&]() { ReadMask(dir / "empty.png", 8, 8); });
+  EXPECT_CONTAINS(message, dir / "empty.png");
+  EXPECT_CONTAINS(message, "empty (no nonzero pixel)");
+}
+
+TEST(MaskIo, MissingAndUnreadableFilesAreRefused) {
+  TempDir dir;
+  std::string message = ErrorMessage([&]() { ReadMask(dir / "none.png", 8, 8); });
+  EXPECT_CONTAINS(message, dir / "none.png");
+  EXPECT_CONTAINS(message, "does not exist");
+  test::WriteFile(dir / "text.png", "this is not a png");
+  message = ErrorMessage([&]() { ReadMask(dir / "text.png", 8, 8); });
+  EXPECT_CONTAINS(message, dir / "text.png");
+  EXPECT_CONTAINS(message, "not a readable image");
+}
+
+TEST(MaskIo, WriteImageUsesTheExtension) {
+  TempDir dir;
+  cv::Mat3b image(16, 16, cv::Vec3b(10, 200, 30));
+  WriteImage(dir / "a.jpg", image);
+  WriteImage(dir / "a.png", image);
+  const std::string jpg = test::ReadFile(dir / "a.jpg");
+  const std::string png = test::ReadFile(dir / "a.png");
+  EXPECT_EQ(jpg.substr(0, 2), "\xFF\xD8");
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_EQ(cv::imread(dir / "a.png").at<cv::Vec3b>(3, 3), cv::Vec3b(10, 200, 30));
+  EXPECT_CONTAINS(ErrorMessage([&]() { WriteImage(dir / "a.nope", image); }), "a.nope");
+  EXPECT_FALSE(fs::exists(dir / "a.nope"));
+  EXPECT_CONTAINS(ErrorMessage([&]() { WriteImage(dir / "noext", image); }), "extension");
+}
+
+}  // namespace
+}  // namespace regcal

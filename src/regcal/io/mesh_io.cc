@@ -1,0 +1,287 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// PLY meshes are read by a small reader of our own rather than through
+// pcl::io::loadPLYFile(pcl::PolygonMesh): PCL copies face indices without
+// checking them against the vertex count, accepts lists of any length without
+// telling us which face was bad, and goes through a PCLPointCloud2 copy of the
+// vertices. Here every face is checked (range, at least 3 vertices) with a
+// message naming the face, polygons are fan-triangulated, and the header has
+// already been checked against the file size before anything is allocated.
+#include "regcal/io/mesh_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "regcal/core/error.h"
+#include "regcal/io/atomic_file.h"
+#include "regcal/io/ply_header.h"
+
+namespace regcal {
+namespace {
+
+using internal::PlyElement;
+using internal::PlyFormat;
+using internal::PlyHeader;
+using internal::PlyProperty;
+using internal::PlyType;
+
+// Sequential reader of the values of a PLY body (ascii tokens or binary
+// values of either byte order), bounds-checked: running past the end throws
+// a "truncated" error naming the element and record.
+class PlyBodyReader {
+ public:
+  PlyBodyReader(const std::string& bytes, const PlyHeader& header, const std::string& path)
+      : bytes_(bytes), pos_(header.body_offset), format_(header.format), path_(path) {}
+
+  void SetContext(const std::string& element, uint64_t record) {
+    element_ = element;
+    record_ = record;
+  }
+
+  double Read(PlyType type) {
+    return format_ == PlyFormat::kAscii ? ReadAscii(type) : ReadBinary(type);
+  }
+
+  // A list length; refuses lengths that cannot fit in the rest of the file.
+  uint64_t ReadListLength(const PlyProperty& property) {
+    const double value = Read(property.count_type);
+    if (!(value >= 0.0)) Fail("has a negative list length");
+    const double item_bytes =
+        format_ == PlyFormat::kAscii ? 2.0 : internal::PlyTypeSize(property.type);
+    const double remaining = static_cast<double>(bytes_.size() - std::min(pos_, bytes_.size()));
+    if (value * item_bytes > remaining + item_bytes) {
+      if (value * item_bytes <= 2.0 * remaining + 1024.0) Truncated();
+      std::ostringstream s;
+      s << "has a list of " << std::fixed << std::setprecision(0) << value
+        << " items, more than the rest of the file can hold (corrupt)";
+      Fail(s.str());
+    }
+    return static_cast<uint64_t>(value);
+  }
+
+  [[noreturn]] void Fail(const std::string& what) const {
+    std::ostringstream s;
+    s << "PLY file '" << path_ << "': " << element_ << " " << record_ << " " << what
+      << "; re-export the file";
+    throw Error(s.str());
+  }
+
+ private:
+  [[noreturn]] void Truncated() const {
+    std::ostringstream s;
+    s << "PLY file '" << path_ << "' ends inside " << element_ << " " << record_
+      << "; the file is truncated, copy it again";
+    throw Error(s.str());
+  }
+
+  double ReadAscii(PlyType type) {
+    while (pos_ < bytes_.size() && std::isspace(static_cast<unsigned char>(bytes_[pos_]))) ++pos_;
+    if (pos_ >= bytes_.size()) Truncated();
+    size_t end = pos_;
+    while (end < bytes_.size() && !std::isspace(static_cast<unsigned char>(bytes_[end]))) ++end;
+    const char* first = bytes_.data() + pos_;
+    if (*first == '+') ++first;
+    double value = 0.0;
+    const auto result = std::from_chars(first, bytes_.data() + end, value);
+    const std::string token = bytes_.substr(pos_, end - pos_);
+    pos_ = end;
+    if (result.ec != std::errc() || result.ptr != bytes_.data() + end) {
+      Fail("holds '" + token + "' where a number is expected");
+    }
+    if (type != PlyType::kFloat32 && type != PlyType::kFloat64 && value != std::floor(value)) {
+      Fail("holds '" + token + "' where an integer is expected");
+    }
+    return value;
+  }
+
+  template <typename T>
+  double Decode() {
+    char raw[sizeof(T)];
+    std::memcpy(raw, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    const bool file_little = format_ == PlyFormat::kBinaryLittleEndian;
+    if (file_little != internal::kHostIsLittleEndian) {
+      for (size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(raw[i], raw[sizeof(T) - 1 - i]);
+    }
+    T value;
+    std::memcpy(&value, raw, sizeof(T));
+    return static_cast<double>(value);
+  }
+
+  double ReadBinary(PlyType type) {
+    const size_t size = static_cast<size_t>(internal::PlyTypeSize(type));
+    if (pos_ + size > bytes_.size()) Truncated();
+    switch (type) {
+      case PlyType::kInt8:
+        return Decode<int8_t>();
+      case PlyType::kUint8:
+        return Decode<uint8_t>();
+      case PlyType::kInt16:
+        return Decode<int16_t>();
+      case PlyType::kUint16:
+        return Decode<uint16_t>();
+      case PlyType::kInt32:
+        return Decode<int32_t>();
+      case PlyType::kUint32:
+        return Decode<uint32_t>();
+      case PlyType::kFloat32:
+        return Decode<float>();
+      case PlyType::kFloat64:
+        return Decode<double>();
+    }
+    return 0.0;
+  }
+
+  const std::string& bytes_;
+  size_t pos_;
+  PlyFormat format_;
+  const std::string& path_;
+  std::string element_ = "header";
+  uint64_t record_ = 0;
+};
+
+}  // namespace
+
+TriangleMesh ReadPlyMesh(const std::string& path) {
+  const PlyHeader header = internal::ReadPlyHeader(path);
+  internal::CheckPlyBodySize(header, path);
+  const PlyElement* vertex_element = header.Find("vertex");
+  if (vertex_element == nullptr || vertex_element->count == 0) {
+    throw Error("PLY file '" + path + "' has no vertices; give a mesh with vertices and faces");
+  }
+  const PlyElement* face_element = header.Find("face");
+  if (face_element == nullptr || face_element->count == 0) {
+    throw Error("PLY file '" + path + "' has no faces; give a triangle mesh, or give the region " +
+                "as a point cloud (without faces) so that it is meshed");
+  }
+  int coordinate[3];
+  for (int k = 0; k < 3; ++k) {
+    const char* name = k == 0 ? "x" : (k == 1 ? "y" : "z");
+    coordinate[k] = vertex_element->FindProperty(name);
+    if (coordinate[k] < 0 || vertex_element->properties[coordinate[k]].is_list) {
+      throw Error("PLY file '" + path + "': the vertex element has no scalar property '" + name +
+                  "'");
+    }
+  }
+  int indices_property = face_element->FindProperty("vertex_indices");
+  if (indices_property < 0) indices_property = face_element->FindProperty("vertex_index");
+  if (indices_property < 0 || !face_element->properties[indices_property].is_list) {
+    throw Error("PLY file '" + path + "': the face element has no list property " +
+                "'vertex_indices' (or 'vertex_index')");
+  }
+  if (vertex_element->count > static_cast<uint64_t>(std::numeric_limits<int>::max())) {
+    throw Error("PLY file '" + path + "' has more vertices than regcal can index");
+  }
+
+  const std::string bytes = ReadFileBytes(path, "PLY file");
+  PlyBodyReader reader(bytes, header, path);
+  TriangleMesh mesh;
+  mesh.vertices.reserve(vertex_element->count);
+  std::vector<double> values;
+  std::vector<double> polygon;
+  for (const PlyElement& element : header.elements) {
+    const bool is_vertex = &element == vertex_element;
+    const bool is_face = &element == face_element;
+    for (uint64_t record = 0; record < element.count; ++record) {
+      reader.SetContext(element.name, record);
+      values.assign(element.properties.size(), 0.0);
+      for (size_t p = 0; p < element.properties.size(); ++p) {
+        const PlyProperty& property = element.properties[p];
+        if (!property.is_list) {
+          values[p] = reader.Read(property.type);
+          continue;
+        }
+        const uint64_t length = reader.ReadListLength(property);
+        const bool keep = is_face && static_cast<int>(p) == indices_property;
+        if (keep) polygon.clear();
+        for (uint64_t i = 0; i < length; ++i) {
+          const double item = reader.Read(property.type);
+          if (keep) polygon.push_back(item);
+        }
+      }
+      if (is_vertex) {
+        const Eigen::Vector3d v(values[coordinate[0]], values[coordinate[1]],
+                                values[coordinate[2]]);
+        if (!v.allFinite()) reader.Fail("has a non-finite coordinate (NaN or infinity)");
+        mesh.vertices.push_back(v);
+      } else if (is_face) {
+        if (polygon.size() < 3) {
+          reader.Fail("has " + std::to_string(polygon.size()) +
+                      " vertex indices; a face needs at least 3");
+        }
+        for (const double index : polygon) {
+          if (index < 0.0 || index >= static_cast<double>(vertex_element->count)) {
+            std::ostringstream s;
+            s << "refers to vertex " << std::fixed << std::setprecision(0) << index
+              << " but the file has " << vertex_element->count << " vertices (0.."
+              << vertex_element->count - 1 << "); fix the face list";
+            reader.Fail(s.str());
+          }
+        }
+        // Fan triangulation of polygons with more than 3 corners.
+        for (size_t k = 1; k + 1 < polygon.size(); ++k) {
+          mesh.faces.emplace_back(static_cast<int>(polygon[0]), static_cast<int>(polygon[k]),
+                                  static_cast<int>(polygon[k + 1]));
+        }
+      }
+    }
+  }
+  return mesh;
+}
+
+bool PlyHasFaces(const std::string& path) {
+  RequireReadableFile(path, "PLY file");
+  std::ifstream in(path, std::ios::binary);
+  char prefix[5] = {0, 0, 0, 0, 0};
+  in.read(prefix, 5);
+  if (!internal::LooksLikePly(std::string(prefix, static_cast<size_t>(in.gcount())))) {
+    return false;
+  }
+  const PlyHeader header = internal::ReadPlyHeader(path);
+  const PlyElement* face = header.Find("face");
+  return face != nullptr && face->count > 0;
+}
+
+void WritePlyMesh(const std::string& path, const TriangleMesh& mesh) {
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (!mesh.vertices[i].allFinite()) {
+      throw Error("cannot write mesh '" + path + "': vertex " + std::to_string(i) +
+                  " is not finite");
+    }
+  }
+  const long long n = static_cast<long long>(mesh.vertices.size());
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      if (mesh.faces[f][k] < 0 || mesh.faces[f][k] >= n) {
+        throw Error("cannot write mesh '" + path + "': face " + std::to_string(f) +
+                    " refers to vertex " + std::to_string(mesh.faces[f][k]) + " of " +
+                    std::to_string(n));
+      }
+    }
+  }
+  std::ostringstream head;
+  head << "ply\nformat binary_little_endian 1.0\ncomment written by regcal\n"
+       << "element vertex " << mesh.vertices.size() << "\n"
+       << "property double x\nproperty double y\nproperty double z\n"
+       << "element face " << mesh.faces.size() << "\n"
+       << "property list uchar int vertex_indices\nend_header\n";
+  std::string bytes = head.str();
+  bytes.reserve(bytes.size() + mesh.vertices.size() * 24 + mesh.faces.size() * 13);
+  for (const Eigen::Vector3d& v : mesh.vertices) {
+    for (int k = 0; k < 3; ++k) internal::AppendLittleEndian<double>(v[k], &bytes);
+  }
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    internal::AppendLittleEndian<uint8_t>(3, &bytes);
+    for (int k = 0; k < 3; ++k) internal::AppendLittleEndian<int32_t>(f[k], &bytes);
+  }
+  WriteTextFileAtomically(path, bytes);
+}
+
+}  // namespace regcal
