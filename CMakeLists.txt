@@ -23,6 +23,9 @@ find_package(yaml-cpp REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
+if(REGCAL_BUILD_TESTS)
+  enable_testing()
+endif()
 add_subdirectory(src/regcal)
 if(REGCAL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

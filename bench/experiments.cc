@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
   acc->add_option("--min-distance", synth.min_distance_m);
   acc->add_option("--max-distance", synth.max_distance_m);
   acc->add_option("--range-noise", synth.lidar.range_noise_m);
+  acc->add_option("--min-radius", synth.min_region_radius_deg, "deg, angular radius of regions");
+  acc->add_option("--max-radius", synth.max_region_radius_deg, "deg");
   acc->add_option("--mask-flip-percent", synth.mask_noise.flip_percent);
   acc->add_option("--init-angle", synth.initial_angle_deg);
   acc->add_option("--init-distance", synth.initial_distance_m);

@@ -35,6 +35,7 @@
 
 #include "regcal/core/error.h"
 #include "regcal/core/rigid3.h"
+#include "regcal/region/scan_cells.h"
 
 namespace regcal {
 namespace {
@@ -403,115 +404,6 @@ void PeelHullSlivers(const std::vector<Eigen::Vector2d>& xy, std::vector<Eigen::
   faces->swap(kept);
 }
 
-// Outline correction (SPEC §3). For a boundary vertex P (on the plane, with
-// beam angles a, e) the half sampling cell is spanned in the plane by
-//   P'  = X(a + da/2, e) - P,   P'' = X(a, e + de/2) - P,
-// with X(a, e) the intersection of the beam d(a, e) with the plane; its
-// sampled surface is, on average, the union of the points' cells: along an
-// outline edge of outward normal m between neighbouring samples, that
-// staircase lies out from the edge by
-//   h(m) = max(|m . P'|, |m . P''|)
-// on average (|m . P'| for an edge across rings, |m . P''| along a ring, half
-// of the diagonal for a 45-degree edge; the Minkowski sum with the cell,
-// |m . P'| + |m . P''|, overshoots every oblique edge). Each outline edge
-// moves out by h(m); a vertex between edges of normals m1, m2 moves by the d solving
-// m1 . d = h(m1), m2 . d = h(m2) (the offset lines' intersection), or, for
-// nearly parallel edges, d = m h(m) / (m . m1) with m = (m1 + m2) / |m1 + m2|
-// (mitre, capped at a 120 degree turn). P'' is dropped for a vertex on the
-// sensor's first or last ring, where the surface may go on outside the field
-// of view. Vertices where several outline loops meet are not moved, and
-// moves that would fold or squash a triangle (area below 20 % of before) are
-// halved until they do not.
-void CorrectOutline(const Plane& plane, const PlaneFrame& frame, const ScanPattern& scan,
-                    std::vector<Eigen::Vector2d>* xy, const std::vector<Eigen::Vector3i>& faces) {
-  TriangleMesh mesh2d;
-  mesh2d.faces = faces;
-  mesh2d.vertices.resize(xy->size());
-  const std::vector<std::pair<int, int>> boundary = mesh2d.BoundaryEdges();
-  const int n = static_cast<int>(xy->size());
-  std::vector<int> in_edge(n, -1), out_edge(n, -1), boundary_uses(n, 0);
-  for (int k = 0; k < static_cast<int>(boundary.size()); ++k) {
-    out_edge[boundary[k].first] = k;
-    in_edge[boundary[k].second] = k;
-    ++boundary_uses[boundary[k].first];
-  }
-  // Outward normal of the edge (a -> b) of a counter-clockwise face: the
-  // interior is on the left, so outward is the right-hand perpendicular.
-  auto outward = [&](int k) {
-    const Eigen::Vector2d e = (*xy)[boundary[k].second] - (*xy)[boundary[k].first];
-    return Eigen::Vector2d(e.y(), -e.x()).normalized();
-  };
-  // Beam (a, e) meets the plane at lambda d with lambda = offset / (n . d).
-  auto hit = [&](double azimuth, double elevation, Eigen::Vector3d* x) {
-    const Eigen::Vector3d d = BeamDirection(azimuth, elevation);
-    const double lambda = plane.offset / plane.normal.dot(d);
-    if (!std::isfinite(lambda) || !(lambda > 0.0)) return false;
-    *x = lambda * d;
-    return true;
-  };
-  const double half_az = 0.5 * scan.azimuth_step, half_el = 0.5 * scan.elevation_step;
-
-  std::vector<Eigen::Vector2d> displacement(n, Eigen::Vector2d::Zero());
-  for (int i = 0; i < n; ++i) {
-    if (boundary_uses[i] != 1 || in_edge[i] < 0 || out_edge[i] < 0) continue;
-    const Eigen::Vector3d p = frame.FromPlane((*xy)[i]);
-    const double a = Azimuth(p), e = Elevation(p);
-    Eigen::Vector3d x;
-    Eigen::Vector2d cell_az = Eigen::Vector2d::Zero(), cell_el = Eigen::Vector2d::Zero();
-    if (hit(a + half_az, e, &x) || hit(a - half_az, e, &x)) cell_az = frame.ToPlane(x) - (*xy)[i];
-    const bool sensor_edge_ring =
-        e >= scan.sensor_max_elevation - half_el || e <= scan.sensor_min_elevation + half_el;
-    if (!sensor_edge_ring && (hit(a, e + half_el, &x) || hit(a, e - half_el, &x))) {
-      cell_el = frame.ToPlane(x) - (*xy)[i];
-    }
-    auto support = [&](const Eigen::Vector2d& m) {
-      return std::max(std::abs(m.dot(cell_az)), std::abs(m.dot(cell_el)));
-    };
-    const Eigen::Vector2d m1 = outward(in_edge[i]), m2 = outward(out_edge[i]);
-    const double h1 = support(m1), h2 = support(m2);
-    Eigen::Vector2d d = Eigen::Vector2d::Zero();
-    bool solved = false;
-    if (std::abs(Cross2(m1, m2)) >= 0.3) {
-      Eigen::Matrix2d a_mat;
-      a_mat << m1.transpose(), m2.transpose();
-      d = a_mat.inverse() * Eigen::Vector2d(h1, h2);
-      solved = d.norm() <= 3.0 * std::max(h1, h2);
-    }
-    if (!solved) {
-      const Eigen::Vector2d sum = m1 + m2;
-      if (sum.norm() < 1e-6) continue;  // a spike: the outline turns back
-      const Eigen::Vector2d m = sum.normalized();
-      d = m * (support(m) / std::max(m.dot(m1), 0.5));
-    }
-    if (d.allFinite()) displacement[i] = d;
-  }
-
-  std::vector<double> factor(n, 1.0);
-  for (int pass = 0; pass < 10; ++pass) {
-    bool changed = false;
-    for (const Eigen::Vector3i& f : faces) {
-      if (displacement[f[0]].isZero() && displacement[f[1]].isZero() &&
-          displacement[f[2]].isZero()) {
-        continue;
-      }
-      const double before = SignedArea2((*xy)[f[0]], (*xy)[f[1]], (*xy)[f[2]]);
-      auto moved = [&](int k) { return (*xy)[f[k]] + factor[f[k]] * displacement[f[k]]; };
-      const double after = SignedArea2(moved(0), moved(1), moved(2));
-      if (after >= 0.2 * before) continue;
-      for (int k = 0; k < 3; ++k) {
-        if (pass == 9) {
-          factor[f[k]] = 0.0;
-        } else {
-          factor[f[k]] *= 0.5;
-        }
-      }
-      changed = true;
-    }
-    if (!changed) break;
-  }
-  for (int i = 0; i < n; ++i) (*xy)[i] += factor[i] * displacement[i];
-}
-
 }  // namespace
 
 ScanPattern EstimateScanPattern(const std::vector<Eigen::Vector3d>& points,
@@ -694,13 +586,14 @@ LidarRegion MeshFromPoints(const std::string& name, const std::vector<Eigen::Vec
   }
 
   if (options.correct_outline) {
-    if (scan.valid()) {
-      CorrectOutline(plane, frame, scan, &xy, kept);
-    } else {
-      Warn(label +
-           ": no scan pattern (rings) found in the lidar points; the mesh outline is not "
-           "corrected for the sampling shrinkage");
+    if (scan.valid() && ring_structure.valid() &&
+        BuildScanCellRegion(on_plane, ring_structure.ring_of_point, ring_structure.elevation,
+                            plane, scan, &region.mesh, &region.outline)) {
+      return region;
     }
+    Warn(label +
+         ": no scan pattern (rings) found in the lidar points; the mesh outline is not "
+         "corrected for the sampling shrinkage");
   }
 
   // Compact: only the points used by faces become vertices.
@@ -716,6 +609,7 @@ LidarRegion MeshFromPoints(const std::string& name, const std::vector<Eigen::Vec
     }
   }
   region.mesh.faces = std::move(kept);
+  region.outline = region.mesh.BoundaryEdges();
   return region;
 }
 
@@ -799,6 +693,7 @@ LidarRegion RegionFromMesh(const std::string& name, const TriangleMesh& mesh) {
   if (region.mesh.faces.empty()) {
     throw Error(label + ": every mesh face has zero area — a lidar region needs a surface");
   }
+  region.outline = region.mesh.BoundaryEdges();
   return region;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -52,6 +53,9 @@ struct LidarRegion {
   std::vector<int> rings;               // per point, or empty when unknown
   Plane plane;                          // in the lidar frame
   TriangleMesh mesh;                    // vertices on the plane, in the lidar frame
+  // Oriented outline edges into mesh.vertices, counter-clockwise about the
+  // plane normal (mesh.BoundaryEdges() unless the mesh has T-junctions).
+  std::vector<std::pair<int, int>> outline;
   ScanPattern scan;                     // as estimated (zero when not a scan)
   double plane_rms = 0.0;               // RMS distance of inliers to the plane
   int input_points = 0;                 // before NaN / outlier removal

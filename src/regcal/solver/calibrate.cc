@@ -39,10 +39,18 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   return m;
 }
 
+// Relative error of the area (and moments) of a region sampled by n cells
+// (pixels, or lidar samples): the outline of a compact region crosses about
+// 4 sqrt(n) cells, each off by a uniform fraction of a cell (variance 1/12),
+// so sigma = sqrt(4 sqrt(n) / 12) / n = 0.58 n^(-3/4).
+double SamplingError(double n) { return n > 0 ? 0.58 * std::pow(n, -0.75) : 0.0; }
+
 struct PreparedRegion {
   const RegionPair* pair = nullptr;
   std::string label;  // "region 'wall' (frame 2)"
   long long mask_pixels = 0;
+  // 1 / (relative sampling error of the region's moments), see SamplingError.
+  double weight = 1.0;
   NormalisedMask mask;      // perspective formulation
   Moments17 sphere_mask{};  // sphere formulation
   // Compact outline: vertex positions (lidar frame) and oriented edges.
@@ -70,6 +78,15 @@ PreparedRegion PrepareRegion(const Camera& camera, const RegionPair& pair, int f
   if (r.mask_pixels == 0) {
     throw Error(r.label + ": the mask is empty (no nonzero pixel); draw the region or drop it");
   }
+  // Regions weigh by the inverse of their moments' sampling error: the image
+  // side's pixels and, for a scanned region, the lidar samples (an exact mesh
+  // adds none).
+  {
+    const double image_error = SamplingError(static_cast<double>(r.mask_pixels));
+    const double lidar_error =
+        pair.lidar.scan.valid() ? SamplingError(static_cast<double>(pair.lidar.points.size())) : 0.0;
+    r.weight = 1.0 / std::hypot(image_error, lidar_error);
+  }
   if (sphere) {
     long long invalid = 0;
     r.sphere_mask = MaskSphereMoments(pair.mask, camera, 2, &invalid);
@@ -89,7 +106,9 @@ PreparedRegion PrepareRegion(const Camera& camera, const RegionPair& pair, int f
     }
   }
   std::map<int, int> compact;
-  for (const auto& [a, b] : pair.lidar.mesh.BoundaryEdges()) {
+  const std::vector<std::pair<int, int>> outline =
+      pair.lidar.outline.empty() ? pair.lidar.mesh.BoundaryEdges() : pair.lidar.outline;
+  for (const auto& [a, b] : outline) {
     int ids[2] = {a, b};
     for (int& id : ids) {
       auto it = compact.find(id);
@@ -221,7 +240,6 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   // lidar frame, chosen for the initial viewpoint (the integrals on the
   // sphere are invariant under X' = s3 (X - c3), t' = s3 (R c3 + t), like pi).
   std::vector<SphereCubature> cubatures;
-  double sphere_scale = 0;
   if (sphere) {
     const Eigen::Vector3d viewpoint = n3.Apply(initial_cam_from_lidar.TargetOriginInSource());
     for (const auto& r : regions) {
@@ -229,9 +247,19 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
       for (const auto& v : r.outline_vertices) normalised.push_back(n3.Apply(v));
       cubatures.push_back(
           BuildSphereCubature(normalised, r.outline_edges, r.pair->lidar.plane.normal, viewpoint));
-      sphere_scale += r.sphere_mask[0] / regions.size();
     }
   }
+
+  // Each region's residuals are divided by its own size (the area term L_00
+  // of the normalised mask) and multiplied by its weight, so that every
+  // region's equations carry their expected sampling error; the weights are
+  // normalised to a mean of 1.
+  double mean_weight = 0;
+  for (const auto& r : regions) mean_weight += r.weight / regions.size();
+  for (auto& r : regions) r.weight /= mean_weight;
+  std::vector<double> region_area(regions.size(), 1.0);
+  if (!sphere)
+    for (size_t i = 0; i < regions.size(); ++i) region_area[i] = MaskMoments(regions[i].mask, n2)[0];
 
   // 4. Residual blocks; the pose is R = exp(omega) R0, t' (normalised).
   const Rigid3d initial_normalised = n3.ToNormalised(initial_cam_from_lidar);
@@ -239,6 +267,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
     std::vector<ceres::CostFunction*> costs;
     for (size_t i = 0; i < regions.size(); ++i) {
       const PreparedRegion& r = regions[i];
+      const double moments_scale = region_area[i];
       if (sphere) {
         SphereCubature rotated = cubatures[i];
         for (auto& p : rotated.points) p = r0 * p;
@@ -246,7 +275,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
         const double offset = n3.scale * (plane.offset - plane.normal.dot(n3.centre));
         costs.push_back(new ceres::AutoDiffCostFunction<SphereRegionCost, kNumSphereMoments, 3, 3>(
             new SphereRegionCost(std::move(rotated), r0 * plane.normal, offset, r.sphere_mask,
-                                 sphere_scale)));
+                                 r.sphere_mask[0] / r.weight)));
       } else {
         std::vector<Eigen::Vector3d> rotated;
         rotated.reserve(r.outline_vertices.size());
@@ -254,7 +283,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
         costs.push_back(
             new ceres::AutoDiffCostFunction<PerspectiveRegionCost, kNumPerspectiveMoments, 3, 3>(
                 new PerspectiveRegionCost(std::move(rotated), r.outline_edges,
-                                          MaskMoments(r.mask, n2), n2)));
+                                          MaskMoments(r.mask, n2), n2, r.weight / moments_scale)));
       }
     }
     return costs;

@@ -81,6 +81,9 @@ SynthOptions ScanScene() {
   o.lidar.rings = 64;
   o.lidar.azimuth_step_deg = 0.2;
   o.lidar.range_noise_m = 0.02;
+  // Walls and boards 1.5-4 m wide: angular radius 6-12 deg (the upper end
+  // lowered by synth so that 3 regions fit the image).
+  o.min_region_radius_deg = 6.0;
   return o;
 }
 

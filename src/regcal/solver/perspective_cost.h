@@ -37,13 +37,13 @@ struct PerspectiveRegionCost {
   // rotated_vertices: R0 * a' for every vertex used by `edges`.
   PerspectiveRegionCost(std::vector<Eigen::Vector3d> rotated_vertices,
                         std::vector<std::pair<int, int>> edges, const Moments16& image_moments,
-                        const Similarity2& n2)
+                        const Similarity2& n2, double weight = 1.0)
       : vertices_(std::move(rotated_vertices)),
         edges_(std::move(edges)),
         target_(image_moments),
         n2_(n2) {
     for (int p = 0; p < 4; ++p)
-      for (int q = 0; q < 4; ++q) inv_scale_[4 * p + q] = 1.0 / PerspectiveMomentScale(p, q);
+      for (int q = 0; q < 4; ++q) inv_scale_[4 * p + q] = weight / PerspectiveMomentScale(p, q);
   }
 
   template <typename T>

@@ -47,10 +47,8 @@ constexpr double kMinVisibleShare = 0.25;
 
 // Region size: angular radius (half the angle the outline's farthest vertex
 // subtends at the centre, seen from the camera) uniform in
-// [kMinRadiusDeg, kMaxRadiusDeg], both lowered for narrow cameras and many
-// regions (see RegionRadiusRange).
-constexpr double kMinRadiusDeg = 3.0;
-constexpr double kMaxRadiusDeg = 12.0;
+// [min_region_radius_deg, max_region_radius_deg], both lowered for narrow
+// cameras and many regions (see RegionRadiusRange).
 constexpr double kRegionsImageShare = 0.5;
 
 // Truncation of the range noise, in sigmas.
@@ -307,10 +305,11 @@ ImageGeometry AnalyseImage(const Camera& camera) {
 // bound lowered to 0.6 of the camera's smaller half field of view and so that
 // num_regions discs of that radius cover at most kRegionsImageShare of the
 // image's solid angle; the lower bound to half the upper one.
-void RegionRadiusRange(const ImageGeometry& g, int num_regions, double* lo, double* hi) {
-  *hi = std::min({DegToRad(kMaxRadiusDeg), 0.6 * g.min_half_fov,
+void RegionRadiusRange(const ImageGeometry& g, int num_regions, double min_deg, double max_deg,
+                       double* lo, double* hi) {
+  *hi = std::min({DegToRad(max_deg), 0.6 * g.min_half_fov,
                   std::sqrt(kRegionsImageShare * g.solid_angle / (kPi * num_regions))});
-  *lo = std::min(DegToRad(kMinRadiusDeg), 0.5 * *hi);
+  *lo = std::min(DegToRad(min_deg), 0.75 * *hi);
 }
 
 // The spinning lidar's ray directions.
@@ -646,7 +645,8 @@ SynthScene GenerateSynthScene(const SynthOptions& options) {
 
   const ImageGeometry geometry = AnalyseImage(camera);
   double radius_lo, radius_hi;
-  RegionRadiusRange(geometry, n, &radius_lo, &radius_hi);
+  RegionRadiusRange(geometry, n, options.min_region_radius_deg, options.max_region_radius_deg, &radius_lo,
+                    &radius_hi);
   const double margin_u = kImageMarginFraction * width;
   const double margin_v = kImageMarginFraction * height;
   const double max_tilt = DegToRad(options.max_tilt_deg);
@@ -934,6 +934,8 @@ void WriteSynthScene(const SynthScene& scene, const std::string& folder) {
 
   WriteCameraJson(file.camera, scene.camera);
   WriteTruthJson(at("truth.json"), scene.cam_from_lidar);
+  // The perturbed start as a calibration file, for `regcal calibrate --initial` and `eval`.
+  WriteTruthJson(at("initial.json"), scene.initial_cam_from_lidar);
   for (size_t k = 0; k < scene.regions.size(); ++k) {
     const SynthRegion& r = scene.regions[k];
     SceneRegionEntry entry;

@@ -21,8 +21,10 @@ namespace regcal {
 
 struct SpinningLidarOptions {
   int rings = 64;
-  double min_elevation_deg = -25.0;
-  double max_elevation_deg = 15.0;
+  // A Velodyne HDL-64E-like sensor: 64 rings evenly over +2 .. -24.9 deg
+  // (0.43 deg apart).
+  double min_elevation_deg = -24.9;
+  double max_elevation_deg = 2.0;
   double azimuth_step_deg = 0.2;
   double range_noise_m = 0.02;  // 1-sigma, Gaussian truncated at 4 sigma, along the ray
   double max_range_m = 120.0;
@@ -67,6 +69,11 @@ struct SynthOptions {
   double min_distance_m = 3.0;
   double max_distance_m = 20.0;
   double max_tilt_deg = 70.0;       // region normal vs the ray to its centre
+  // Angular radius of the regions seen from the camera (the farthest outline
+  // vertex from the centre), uniform in this range; the upper end is lowered
+  // so that the regions fit the image.
+  double min_region_radius_deg = 3.0;
+  double max_region_radius_deg = 12.0;
   double nonconvex_fraction = 0.5;  // share of regions with non-convex outlines
   bool allow_overlap = false;       // let regions occlude each other in the image
   bool scan = false;                // false: exact meshes; true: spinning lidar

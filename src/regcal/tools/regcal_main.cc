@@ -32,6 +32,11 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--max-tilt", synth.max_tilt_deg, "deg, region normal vs view ray")
       ->capture_default_str();
   synth_cmd->add_option("--nonconvex-fraction", synth.nonconvex_fraction)->capture_default_str();
+  synth_cmd->add_option("--min-radius", synth.min_region_radius_deg,
+                        "deg, smallest angular radius of a region seen from the camera")
+      ->capture_default_str();
+  synth_cmd->add_option("--max-radius", synth.max_region_radius_deg, "deg, largest")
+      ->capture_default_str();
   synth_cmd->add_flag("--allow-overlap", synth.allow_overlap, "let regions occlude each other");
   synth_cmd->add_option("--lidar", lidar_mode, "mesh (exact polygons) | scan (spinning lidar)")
       ->check(CLI::IsMember({"mesh", "scan"}))

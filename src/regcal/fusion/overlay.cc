@@ -1,0 +1,264 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/fusion/overlay.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "regcal/core/error.h"
+#include "regcal/fusion/region_overlap.h"
+#include "regcal/region/region_render.h"
+
+namespace regcal {
+namespace {
+
+constexpr double kDim = 0.6;
+
+// 256 colours (B, G, R) of OpenCV's TURBO colormap, index 0 = near.
+const cv::Mat3b& TurboLut() {
+  static const cv::Mat3b lut = [] {
+    cv::Mat1b ramp(1, 256);
+    for (int i = 0; i < 256; ++i) ramp(0, i) = static_cast<uchar>(i);
+    cv::Mat colours;
+    cv::applyColorMap(ramp, colours, cv::COLORMAP_TURBO);
+    return cv::Mat3b(colours);
+  }();
+  return lut;
+}
+
+cv::Mat3b Dimmed(const cv::Mat3b& image) {
+  cv::Mat3b out;
+  image.convertTo(out, CV_8UC3, kDim);
+  return out;
+}
+
+// Text size of the overlays for an image of `height` rows.
+double FontScale(int height) { return std::max(0.45, 0.8 * height / 1200.0); }
+int FontThickness(double scale) { return std::max(1, static_cast<int>(std::lround(2.0 * scale))); }
+
+// Darkens the rectangle (clipped to the image) so that text on it reads.
+void DarkPanel(cv::Mat3b* image, cv::Rect rect) {
+  rect &= cv::Rect(0, 0, image->cols, image->rows);
+  if (rect.area() == 0) return;
+  cv::Mat3b roi = (*image)(rect);
+  roi.convertTo(roi, CV_8UC3, 0.25);
+}
+
+std::string FormatMetres(double value, double tick) {
+  char text[32];
+  const int decimals = tick >= 1.0 ? 0 : (tick >= 0.1 ? 1 : 2);
+  std::snprintf(text, sizeof(text), "%.*f m", decimals, value);
+  return text;
+}
+
+}  // namespace
+
+RangeScale ChooseRangeScale(const std::vector<float>& ranges) {
+  std::vector<float> values;
+  values.reserve(ranges.size());
+  for (float r : ranges)
+    if (std::isfinite(r)) values.push_back(r);
+  RangeScale scale;
+  if (values.empty()) {
+    scale.min_m = 0.0;
+    scale.max_m = 10.0;
+    scale.tick_m = 2.0;
+    return scale;
+  }
+  auto percentile = [&](double q) {
+    const size_t k = std::min(values.size() - 1, static_cast<size_t>(q * (values.size() - 1)));
+    std::nth_element(values.begin(), values.begin() + k, values.end());
+    return static_cast<double>(values[k]);
+  };
+  double lo = percentile(0.02), hi = percentile(0.98);
+  if (!(hi - lo > 1e-3)) {
+    lo -= 0.5;
+    hi += 0.5;
+  }
+  // Smallest 1/2/5 x 10^k tick that gives at most 10 labels on the widened
+  // interval [floor(lo / tick), ceil(hi / tick)] * tick.
+  const double base = std::pow(10.0, std::floor(std::log10((hi - lo) / 10.0)));
+  for (double m : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0}) {
+    const double tick = m * base;
+    const double a = std::floor(lo / tick) * tick, b = std::ceil(hi / tick) * tick;
+    if ((b - a) / tick <= 10.0 + 1e-9) {
+      scale.min_m = a;
+      scale.max_m = b > a ? b : a + tick;
+      scale.tick_m = tick;
+      break;
+    }
+  }
+  if (!(scale.max_m > scale.min_m)) {  // not reached for finite input; kept for safety
+    scale.min_m = lo;
+    scale.max_m = hi;
+    scale.tick_m = hi - lo;
+  }
+  return scale;
+}
+
+cv::Vec3b RangeColourBgr(double range_m, const RangeScale& scale) {
+  const double t = (range_m - scale.min_m) / (scale.max_m - scale.min_m);
+  const int index = std::clamp(static_cast<int>(std::lround(255.0 * t)), 0, 255);
+  return TurboLut()(0, index);
+}
+
+cv::Mat3b DrawRangeOverlay(const cv::Mat3b& image_bgr, const FusedCloud& fused) {
+  if (image_bgr.empty()) throw Error("overlay: no image to draw the lidar points on");
+  cv::Mat3b out = Dimmed(image_bgr);
+  std::vector<float> ranges;
+  std::vector<size_t> order;
+  for (size_t i = 0; i < fused.visible.size(); ++i) {
+    if (!fused.visible[i] || !std::isfinite(fused.range[i])) continue;
+    order.push_back(i);
+    ranges.push_back(fused.range[i]);
+  }
+  const RangeScale scale = ChooseRangeScale(ranges);
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return fused.range[a] > fused.range[b]; });
+  const int radius = std::max(1, static_cast<int>(std::lround(out.cols / 1000.0)));
+  for (size_t i : order) {
+    const cv::Vec3b c = RangeColourBgr(fused.range[i], scale);
+    const cv::Point centre(static_cast<int>(std::lround(fused.pixel[i].x() * 16.0f)),
+                           static_cast<int>(std::lround(fused.pixel[i].y() * 16.0f)));
+    cv::circle(out, centre, radius * 16, cv::Scalar(c[0], c[1], c[2]), cv::FILLED, cv::LINE_8, 4);
+  }
+
+  // Legend: title, a vertical colour bar (far at the top) and labels at the
+  // ticks, on a dark panel at the right edge.
+  const double font = FontScale(out.rows);
+  const int thick = FontThickness(font);
+  const int margin = std::max(8, out.rows / 60);
+  const int bar_w = std::max(12, out.cols / 60);
+  const int bar_h = std::max(40, out.rows / 2);
+  int baseline = 0;
+  const std::string title = "distance (m)";
+  const cv::Size title_size =
+      cv::getTextSize(title, cv::FONT_HERSHEY_SIMPLEX, font, thick, &baseline);
+  const int ticks = static_cast<int>(std::lround((scale.max_m - scale.min_m) / scale.tick_m));
+  int label_w = 0;
+  for (int k = 0; k <= ticks; ++k) {
+    const std::string label = FormatMetres(scale.min_m + k * scale.tick_m, scale.tick_m);
+    label_w = std::max(
+        label_w, cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, font, thick, &baseline).width);
+  }
+  const int panel_w = std::max(title_size.width, label_w + margin + bar_w) + 2 * margin;
+  const int panel_h = title_size.height + bar_h + 4 * margin;
+  const cv::Rect panel(out.cols - panel_w - margin, margin, panel_w, panel_h);
+  DarkPanel(&out, panel);
+  const cv::Scalar white(255, 255, 255);
+  cv::putText(out, title, cv::Point(panel.x + margin, panel.y + margin + title_size.height),
+              cv::FONT_HERSHEY_SIMPLEX, font, white, thick, cv::LINE_AA);
+  const int bar_x = panel.x + panel.width - margin - bar_w;
+  const int bar_y = panel.y + title_size.height + 3 * margin;
+  for (int y = 0; y < bar_h; ++y) {
+    const double t = 1.0 - static_cast<double>(y) / (bar_h - 1);
+    const cv::Vec3b c = RangeColourBgr(scale.min_m + t * (scale.max_m - scale.min_m), scale);
+    cv::line(out, cv::Point(bar_x, bar_y + y), cv::Point(bar_x + bar_w - 1, bar_y + y),
+             cv::Scalar(c[0], c[1], c[2]));
+  }
+  for (int k = 0; k <= ticks; ++k) {
+    const double value = scale.min_m + k * scale.tick_m;
+    const int y =
+        bar_y + static_cast<int>(std::lround(
+                    (1.0 - (value - scale.min_m) / (scale.max_m - scale.min_m)) * (bar_h - 1)));
+    const std::string label = FormatMetres(value, scale.tick_m);
+    const cv::Size size = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, font, thick, &baseline);
+    cv::line(out, cv::Point(bar_x - margin / 2, y), cv::Point(bar_x - 1, y), white, thick);
+    cv::putText(out, label, cv::Point(bar_x - margin - size.width, y + size.height / 2),
+                cv::FONT_HERSHEY_SIMPLEX, font, white, thick, cv::LINE_AA);
+  }
+  return out;
+}
+
+cv::Mat3b DrawRegionOverlay(const cv::Mat3b& background, const Camera& camera,
+                            const Rigid3d& cam_from_lidar, const std::vector<RegionPair>& regions,
+                            std::vector<double>* deltas) {
+  if (camera.width <= 0 || camera.height <= 0) throw Error("overlay: the camera has no image size");
+  cv::Mat3b out;
+  if (background.empty()) {
+    out = cv::Mat3b(camera.height, camera.width, cv::Vec3b(0, 0, 0));
+  } else {
+    if (background.cols != camera.width || background.rows != camera.height) {
+      throw Error("overlay: the image is not of the camera's size");
+    }
+    out = Dimmed(background);
+  }
+  if (deltas != nullptr) deltas->clear();
+  const double font = FontScale(out.rows);
+  const int thick = FontThickness(font);
+  const int line = std::max(1, static_cast<int>(std::lround(out.cols / 960.0)));
+  const int margin = std::max(6, out.rows / 100);
+
+  struct Label {
+    std::string text;
+    cv::Rect box;  // of mask and rendered mesh together
+  };
+  std::vector<Label> labels;
+  for (const RegionPair& region : regions) {
+    if (region.mask.cols != camera.width || region.mask.rows != camera.height) {
+      throw Error("overlay: the mask of region '" + region.name + "' is not of the camera's size");
+    }
+    const cv::Mat1b rendered =
+        RenderRegionMask(camera, cam_from_lidar, region.lidar.mesh, region.lidar.plane);
+    const double delta = DeltaPercent(region.mask, rendered);
+    if (deltas != nullptr) deltas->push_back(delta);
+    std::vector<std::vector<cv::Point>> mask_contours, mesh_contours;
+    cv::findContours(cv::Mat1b(region.mask > 0), mask_contours, cv::RETR_LIST,
+                     cv::CHAIN_APPROX_NONE);
+    cv::findContours(rendered.clone(), mesh_contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+    // The mask's outline wider, the mesh's on top: where they agree, a
+    // magenta line inside a green one.
+    cv::drawContours(out, mask_contours, -1, kMaskOutlineBgr, 2 * line + 1, cv::LINE_8);
+    cv::drawContours(out, mesh_contours, -1, kMeshOutlineBgr, line, cv::LINE_8);
+    cv::Rect box;
+    for (const cv::Mat1b& m : {cv::Mat1b(region.mask > 0), rendered}) {
+      if (cv::countNonZero(m) == 0) continue;
+      const cv::Rect b = cv::boundingRect(m);
+      box = box.area() == 0 ? b : (box | b);
+    }
+    char text[64];
+    std::snprintf(text, sizeof(text), ": delta %.2f %%", delta);
+    labels.push_back({region.name + text, box});
+  }
+  // Labels above each region's box (below when there is no room), kept
+  // inside the image, drawn last so that no outline covers them.
+  for (const Label& label : labels) {
+    int baseline = 0;
+    const cv::Size size =
+        cv::getTextSize(label.text, cv::FONT_HERSHEY_SIMPLEX, font, thick, &baseline);
+    const int w = size.width + 2 * margin, h = size.height + baseline + 2 * margin;
+    int x = label.box.x, y = label.box.y - h - margin;
+    if (y < 0) y = label.box.y + label.box.height + margin;
+    x = std::clamp(x, 0, std::max(0, out.cols - w));
+    y = std::clamp(y, 0, std::max(0, out.rows - h));
+    DarkPanel(&out, cv::Rect(x, y, w, h));
+    cv::putText(out, label.text, cv::Point(x + margin, y + margin + size.height),
+                cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(255, 255, 255), thick, cv::LINE_AA);
+  }
+  // Key, bottom left.
+  {
+    const std::string items[2] = {"image mask", "lidar mesh, projected"};
+    const cv::Scalar colours[2] = {kMaskOutlineBgr, kMeshOutlineBgr};
+    int baseline = 0;
+    const cv::Size size =
+        cv::getTextSize(items[1], cv::FONT_HERSHEY_SIMPLEX, font, thick, &baseline);
+    const int swatch = 3 * size.height;
+    const int row_h = size.height + baseline + margin;
+    const cv::Rect panel(margin, out.rows - margin - (2 * row_h + margin),
+                         swatch + size.width + 4 * margin, 2 * row_h + margin);
+    DarkPanel(&out, panel);
+    for (int k = 0; k < 2; ++k) {
+      const int y = panel.y + margin + k * row_h + size.height;
+      cv::line(out, cv::Point(panel.x + margin, y - size.height / 2),
+               cv::Point(panel.x + margin + swatch, y - size.height / 2), colours[k],
+               k == 0 ? 2 * line + 1 : line);
+      cv::putText(out, items[k], cv::Point(panel.x + 2 * margin + swatch, y),
+                  cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar(255, 255, 255), thick, cv::LINE_AA);
+    }
+  }
+  return out;
+}
+
+}  // namespace regcal

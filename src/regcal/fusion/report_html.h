@@ -1,0 +1,48 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// report.html: one self-contained page (images embedded as base64 PNG data
+// URIs) that shows a calibration at a glance.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "regcal/camera/camera.h"
+#include "regcal/core/calibration_report.h"
+
+namespace regcal {
+
+struct ReportFigure {
+  std::string title;    // e.g. "regions.png"
+  std::string caption;  // one sentence saying what the picture shows
+  cv::Mat image;        // 8-bit, 1 or 3 channels
+};
+
+// The page: the pose in the conventions of SPEC §2 (cam_from_lidar 4x4,
+// quaternion_xyzw, translation_m, lidar_from_cam, the camera centre in the
+// lidar frame, and a KITTI-style line `Tr: r00 r01 r02 tx r10 ... tz`), the
+// 1-sigma uncertainty, the solver summary, one row per region (name, frame,
+// delta before / after, mask pixels, lidar points, triangles), the warnings
+// and the figures. `region_frames` gives each region's frame (1-based) and
+// may be empty. Every text from the input is HTML-escaped. An inline script
+// marks each <img> with data-loaded="1" once it has decoded and writes the
+// counts into <body data-images-loaded data-images-total> (for tests and
+// for readers: a broken picture says so on the page).
+std::string CalibrationReportHtml(const CalibrationReport& report, const Camera& camera,
+                                  const std::vector<ReportFigure>& figures,
+                                  const std::vector<int>& region_frames = {});
+
+// `Tr: r00 r01 r02 tx r10 r11 r12 ty r20 r21 r22 tz` (KITTI calib files),
+// each number in %.12e.
+std::string KittiTrLine(const Rigid3d& cam_from_lidar);
+
+// & < > " ' as entities.
+std::string HtmlEscape(const std::string& text);
+// RFC 4648 base64 with padding.
+std::string Base64Encode(const std::string& bytes);
+// data:image/png;base64,... of `image` (cv::imencode). Throws regcal::Error
+// when the image cannot be encoded.
+std::string PngDataUri(const cv::Mat& image);
+
+}  // namespace regcal

@@ -1,0 +1,80 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/tools/report_command.h"
+
+#include <filesystem>
+
+#include "regcal/core/error.h"
+#include "regcal/fusion/fuse_cloud.h"
+#include "regcal/fusion/overlay.h"
+#include "regcal/fusion/report_html.h"
+#include "regcal/io/atomic_file.h"
+#include "regcal/io/cloud_io.h"
+#include "regcal/io/mask_io.h"
+#include "regcal/tools/fuse_command.h"
+
+namespace regcal {
+
+std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
+                                                 const std::vector<Frame>& frames,
+                                                 const CalibrationReport& report,
+                                                 const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> written;
+  std::vector<ReportFigure> figures;
+  std::vector<int> region_frames;
+  const bool several = frames.size() > 1;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const Frame& frame = frames[f];
+    const std::string suffix = f == 0 ? "" : "_frame" + std::to_string(f + 1);
+    const std::string which = several ? " (frame " + std::to_string(f + 1) + ")" : "";
+    for (size_t k = 0; k < frame.regions.size(); ++k) region_frames.push_back(f + 1);
+    cv::Mat3b image;
+    if (!frame.image_path.empty()) image = ReadCameraImage(frame.image_path, camera, "");
+
+    const std::string regions_name = "regions" + suffix + ".png";
+    const cv::Mat3b regions =
+        DrawRegionOverlay(image, camera, report.cam_from_lidar, frame.regions);
+    WriteImage((fs::path(out_dir) / regions_name).string(), regions);
+    written.push_back((fs::path(out_dir) / regions_name).string());
+    figures.push_back({regions_name + which,
+                       "per region, the image mask's outline (green) and the lidar mesh "
+                       "projected with the calibrated pose (magenta), with the region's delta",
+                       regions});
+
+    if (!image.empty()) {
+      std::vector<Eigen::Vector3d> points;
+      std::vector<int> rings;
+      if (!frame.cloud_path.empty()) {
+        PointCloud cloud = ReadPointCloud(frame.cloud_path);
+        points = std::move(cloud.xyz);
+        rings = std::move(cloud.ring);
+      } else {
+        for (const RegionPair& pair : frame.regions) {
+          points.insert(points.end(), pair.lidar.points.begin(), pair.lidar.points.end());
+        }
+      }
+      const FusedCloud fused =
+          FuseCloud(camera, report.cam_from_lidar, points, rings, image, FuseOptions());
+      const std::string overlay_name = "overlay" + suffix + ".png";
+      const cv::Mat3b overlay = DrawRangeOverlay(image, fused);
+      WriteImage((fs::path(out_dir) / overlay_name).string(), overlay);
+      written.push_back((fs::path(out_dir) / overlay_name).string());
+      figures.push_back({overlay_name + which,
+                         "the lidar points the camera sees, drawn on the image with the "
+                         "calibrated pose and coloured by their distance from the camera",
+                         overlay});
+    }
+    figures.push_back(
+        {"regions at the initial pose" + which,
+         "the same outlines with the pose the solve started from",
+         DrawRegionOverlay(image, camera, report.initial_cam_from_lidar, frame.regions)});
+  }
+  const std::string html = (fs::path(out_dir) / "report.html").string();
+  WriteTextFileAtomically(
+      html,
+      CalibrationReportHtml(report, camera, figures, several ? region_frames : std::vector<int>()));
+  written.push_back(html);
+  return written;
+}
+
+}  // namespace regcal

@@ -1,0 +1,30 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// The verification outputs `regcal calibrate` writes next to
+// calibration.json: regions.png, overlay.png and report.html.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "regcal/camera/camera.h"
+#include "regcal/core/calibration_report.h"
+#include "regcal/region/region_pair.h"
+
+namespace regcal {
+
+// For frame 1: OUT/regions.png (fusion/overlay.h DrawRegionOverlay at the
+// solved pose, over the frame's image or black when it has none) and, when
+// the frame has an image, OUT/overlay.png (the frame's cloud, or its regions'
+// points when it names no cloud, fused and drawn by range); frames k >= 2
+// write regions_frame<k>.png and overlay_frame<k>.png. Then OUT/report.html
+// (fusion/report_html.h) embedding them, and the regions at the initial pose
+// for comparison. `report.regions` lists the regions of all frames in order.
+// Every file is written atomically. Returns the paths written. Throws
+// regcal::Error naming the file when an image or cloud cannot be read.
+std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
+                                                 const std::vector<Frame>& frames,
+                                                 const CalibrationReport& report,
+                                                 const std::string& out_dir);
+
+}  // namespace regcal
