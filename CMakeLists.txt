@@ -12,6 +12,8 @@ endif()
 
 option(REGCAL_BUILD_TESTS "Build the unit tests" ON)
 option(REGCAL_BUILD_BENCHMARKS "Build the Google Benchmarks" ON)
+option(REGCAL_BUILD_FUZZERS "Build the libFuzzer targets under fuzz/ (needs clang)" OFF)
+option(REGCAL_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -22,6 +24,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+if(REGCAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 if(REGCAL_BUILD_TESTS)
   enable_testing()
@@ -30,4 +37,7 @@ add_subdirectory(src/regcal)
 if(REGCAL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(REGCAL_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -34,6 +34,11 @@ const BenchScene& ScanScene() {
     o.scan = true;
     o.min_distance_m = 4.0;
     o.max_distance_m = 7.0;
+    o.min_region_radius_deg = 8.0;
+    // A dense scan (128 rings over 26.9 deg, 0.08 deg azimuth) so that the
+    // three regions hold about 30k points.
+    o.lidar.rings = 128;
+    o.lidar.azimuth_step_deg = 0.08;
     BenchScene b;
     b.scene = GenerateSynthScene(o);
     b.frames = FramesFromSynthScene(b.scene, {});
@@ -96,6 +101,22 @@ void BM_PerspectiveWholeSolve(benchmark::State& state) {
   state.counters["rotation_error_deg"] = error_deg;
 }
 BENCHMARK(BM_PerspectiveWholeSolve)->Unit(benchmark::kMillisecond);
+
+// Meshing the three regions from their points (plane fit, scan cells) and
+// solving: the whole job after the files are read.
+void BM_MeshAndSolve(benchmark::State& state) {
+  const BenchScene& b = ScanScene();
+  SolveOptions options;
+  options.compute_delta = false;
+  for (auto _ : state) {
+    const std::vector<Frame> frames = FramesFromSynthScene(b.scene, {});
+    const CalibrationReport r =
+        Calibrate(b.scene.camera, frames, b.scene.initial_cam_from_lidar, options);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["lidar_points"] = static_cast<double>(b.points);
+}
+BENCHMARK(BM_MeshAndSolve)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace regcal

@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -10,8 +11,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <random>
+#include <set>
 #include <sstream>
+#include <utility>
 
 #include "regcal/core/error.h"
 
@@ -65,6 +69,31 @@ extern "C" void CleanupAndReraise(int signal_number) {
   ::raise(signal_number);
 }
 
+// The input guard: files read by this process (device, inode), which no
+// write may replace while the guard is on.
+std::atomic<bool> g_protect_inputs{false};
+std::mutex g_inputs_mutex;
+std::set<std::pair<dev_t, ino_t>> g_inputs;
+
+void RememberInput(const std::string& path) {
+  if (!g_protect_inputs.load()) return;
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return;
+  std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  g_inputs.emplace(st.st_dev, st.st_ino);
+}
+
+void RefuseToReplaceAnInput(const std::string& path) {
+  if (!g_protect_inputs.load()) return;
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return;
+  std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  if (g_inputs.count({st.st_dev, st.st_ino}) > 0) {
+    throw Error("refusing to overwrite '" + path + "': it is an input of this run; give an " +
+                "output folder that does not hold the input files");
+  }
+}
+
 // A name for the temporary of `path`: ".<basename>.tmp.<pid>.<random>" in the
 // same folder, so that the final rename stays within one file system.
 std::string TemporaryPathFor(const fs::path& path) {
@@ -112,6 +141,7 @@ void WriteFileAtomically(const std::string& path,
                   "': " + (ec ? ec.message() : std::string("not a folder")));
     }
   }
+  RefuseToReplaceAnInput(path);
   const std::string tmp = TemporaryPathFor(target);
   const int slot = RegisterPending(tmp);
   try {
@@ -162,9 +192,13 @@ void RequireReadableFile(const std::string& path, const std::string& what) {
     throw Error(what + " '" + path + "' cannot be opened (" + std::strerror(errno) +
                 "); check its permissions");
   }
+  RememberInput(path);
 }
 
+void ProtectInputFiles() { g_protect_inputs.store(true); }
+
 void InstallInterruptCleanup() {
+  ProtectInputFiles();
   for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
     struct sigaction old_action;
     if (::sigaction(signal_number, nullptr, &old_action) == 0 && old_action.sa_handler == SIG_IGN) {

@@ -1,7 +1,11 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 #include "regcal/io/mask_io.h"
 
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <vector>
@@ -11,6 +15,9 @@
 
 namespace regcal {
 namespace {
+
+constexpr uint64_t kMaxMaskSide = 20000;
+constexpr uint64_t kMaxMaskPixels = 400000000;  // 4e8
 
 // Encodes `image` in the format named by `extension` (".png", ".jpg", ...)
 // and writes the bytes atomically to `path`.
@@ -31,10 +38,56 @@ void EncodeAndWrite(const std::string& path, const std::string& extension, const
   WriteTextFileAtomically(path, std::string(buffer.begin(), buffer.end()));
 }
 
+uint32_t BigEndian32(const unsigned char* p) {
+  return uint32_t{p[0]} << 24 | uint32_t{p[1]} << 16 | uint32_t{p[2]} << 8 | uint32_t{p[3]};
+}
+
+// Checks the PNG signature and the IHDR chunk of `path` and refuses, before
+// any pixel is decoded, an image larger than kMaxMaskSide on a side or
+// kMaxMaskPixels in all.
+void CheckPngHeader(const std::string& path) {
+  unsigned char head[26] = {0};
+  std::ifstream in(path, std::ios::binary);
+  in.read(reinterpret_cast<char*>(head), sizeof(head));
+  const std::streamsize got = in.gcount();
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (got < 8 || std::memcmp(head, kSignature, 8) != 0) {
+    throw Error("mask '" + path + "' is not a PNG file; masks are PNG images (nonzero = " +
+                "inside), see SPEC 7");
+  }
+  if (got < 26 || std::memcmp(head + 12, "IHDR", 4) != 0) {
+    throw Error("mask '" + path + "' is a truncated or corrupt PNG (no IHDR chunk); export " +
+                "it again");
+  }
+  const uint64_t width = BigEndian32(head + 16), height = BigEndian32(head + 20);
+  if (width == 0 || height == 0 || width > kMaxMaskSide || height > kMaxMaskSide ||
+      width * height > kMaxMaskPixels) {
+    std::ostringstream s;
+    s << "mask '" << path << "' claims " << width << "x" << height
+      << " pixels, beyond the limit of " << kMaxMaskSide << " pixels a side and "
+      << kMaxMaskPixels << " pixels in all; the file is corrupt or not a camera mask";
+    throw Error(s.str());
+  }
+  // Deflate packs at most 1032 bytes into one: a file too small to hold the
+  // rows its header announces is corrupt; refused before OpenCV allocates.
+  const int bit_depth = head[24], color_type = head[25];
+  const int channels = color_type == 2 ? 3 : color_type == 4 ? 2 : color_type == 6 ? 4 : 1;
+  const uint64_t row_bytes = 1 + (width * channels * std::max(bit_depth, 1) + 7) / 8;
+  std::error_code ec;
+  const uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (!ec && static_cast<long double>(row_bytes) * height > 1100.0L * file_size + 65536.0L) {
+    std::ostringstream s;
+    s << "mask '" << path << "' claims " << width << "x" << height << " pixels, which its "
+      << file_size << " bytes cannot hold; the file is truncated or corrupt, export it again";
+    throw Error(s.str());
+  }
+}
+
 }  // namespace
 
 cv::Mat1b ReadMask(const std::string& path, int width, int height, int label) {
   RequireReadableFile(path, "mask");
+  CheckPngHeader(path);
   cv::Mat image;
   try {
     // Unchanged: a label image may be 16-bit.

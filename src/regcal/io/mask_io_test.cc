@@ -82,7 +82,7 @@ TEST(MaskIo, MissingAndUnreadableFilesAreRefused) {
   test::WriteFile(dir / "text.png", "this is not a png");
   message = ErrorMessage([&]() { ReadMask(dir / "text.png", 8, 8); });
   EXPECT_CONTAINS(message, dir / "text.png");
-  EXPECT_CONTAINS(message, "not a readable image");
+  EXPECT_CONTAINS(message, "not a PNG file");
 }
 
 TEST(MaskIo, WriteImageUsesTheExtension) {

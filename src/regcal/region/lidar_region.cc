@@ -587,7 +587,10 @@ LidarRegion MeshFromPoints(const std::string& name, const std::vector<Eigen::Vec
 
   if (options.correct_outline) {
     if (scan.valid() && ring_structure.valid() &&
-        BuildScanCellRegion(on_plane, ring_structure.ring_of_point, ring_structure.elevation,
+        // Beam directions of the measured points: range noise moves a point
+        // along its beam, so its direction is exact (an orthogonal
+        // projection onto the plane would jitter it by noise / range).
+        BuildScanCellRegion(region.points, ring_structure.ring_of_point, ring_structure.elevation,
                             plane, scan, &region.mesh, &region.outline)) {
       return region;
     }

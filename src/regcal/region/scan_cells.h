@@ -23,7 +23,8 @@
 
 namespace regcal {
 
-// points: on the plane, lidar frame. ring_of_point: index into
+// points: the measured points (only their beam directions are used), lidar
+// frame. ring_of_point: index into
 // ring_elevation (radians, ascending). Builds, in (azimuth, elevation), per
 // ring the runs of consecutive samples (a gap of one missing sample is
 // bridged), their band between the midpoints to the neighbouring rings, the
