@@ -5,29 +5,43 @@
 //
 // Every point is moved into the camera (p_cam = R p + t) and projected with
 // Camera::Project. A depth buffer at image resolution then decides which
-// projected points the camera really sees: each point splats its footprint,
-// the cell of the lidar's sampling around it, at its distance from the camera
-// centre; a point is visible when its distance is at most the buffer's
-// minimum at its pixel plus a tolerance. Visible points take the image's
-// colour at their sub-pixel position (bilinear); the others a neutral colour.
+// projected points the camera really sees: each point splats its footprint
+// at its distance from the camera centre; a point is visible when its
+// distance is at most the buffer's minimum at its pixel plus a tolerance.
+// Visible points take the image's colour at their sub-pixel position
+// (bilinear); the others a neutral colour.
 //
-// Footprint of a point p (lidar frame, sensor at the origin) at range
-// r = |p|, elevation el and with unit tangents e_az (along its ring) and
-// e_el (across rings): the parallelogram spanned in the image by
-//   j_az = Project(p + r cos(el) h_az e_az) - Project(p),
-//   j_el = Project(p + r h_el e_el) - Project(p),
-// i.e. the pixels c + a j_az + b j_el, |a|, |b| <= 1 (a local linearisation of
-// the camera model, so lens distortion and every model are handled alike),
-// united with a disc of `min_splat_radius_px`. The angular half-extents are
-// h_az = splat_extent * azimuth_step, h_el = splat_extent * elevation_step of
-// the cloud's scan pattern (region/lidar_region.h EstimateScanPattern, from
-// the `ring` field or elevation clusters). splat_extent = 0.5 tiles the
-// sensor's field of view exactly (each cell half a step each side); larger
-// values close the gaps left by irregular sampling and let a near surface
-// reach further towards the first lidar ray that missed it. Without a ring
-// structure both half-extents are splat_extent * 1.5 * s, with s the median
-// angle between a point and its nearest neighbour (sampled). The footprint is
-// in metres r h, so its size in pixels follows the spacing and the range.
+// Footprint: the cell of the lidar's sampling around the point, so that its
+// size in pixels follows the point spacing and the range. The cloud's scan
+// pattern (region/lidar_region.h EstimateScanPattern: the `ring` field or
+// elevation clusters, azimuth step a, ring step b) gives each point its
+// neighbours on the scan grid: the previous / next return along its ring
+// (within 1.5 a) and the nearest-azimuth return on the rings below / above
+// (within a). A neighbour is on the same surface when their ranges differ by
+// at most max(surface_jump_m, surface_jump_relative * range). Per axis (along
+// the ring, across rings) the footprint's unit vector in the image is
+//   j = (c_next - c_prev) / 2      both neighbours on the surface,
+//   j = c_next - c  or  c - c_prev one of them (the surface continues alike),
+//   j = Project(p + r_perp step e) - c   none (e the unit tangent of the scan
+//       direction at p, r_perp the distance from the sensor axis for the
+//       azimuth, the range for the elevation),
+// with c the point's pixel and c_next / c_prev its neighbours' pixels: a
+// local linearisation of the camera model through Camera::Project, so lens
+// distortion and every model are handled alike, and the surface's slope and
+// the parallax between the sensors are taken from the data. The footprint is
+// c + s j_az + t j_el, s in [-s_prev, s_next], t in [-t_prev, t_next], where
+// each limit is `interior_extent` (0.6) towards a neighbour on the surface or
+// a nearer one (the point is then the far side of a depth edge), and
+// `boundary_extent` (1.0) towards a farther or missing neighbour: the
+// surface ends somewhere between the last return and the first miss, and
+// reaching all the way to the first miss makes sparse near surfaces hide
+// everything they may hide. Interior cells (0.6 > 0.5) tile the surface with
+// a margin, without reaching a neighbour's pixel, so that points of steep
+// surfaces (ground at grazing incidence) do not hide each other. Every
+// footprint also covers the disc of `min_splat_radius_px` around the point.
+// Without a ring structure each point's footprint is the square
+// +-interior_extent * 1.5 s about it along the two scan tangents, s the
+// median angle between neighbouring directions (sampled).
 #pragma once
 
 #include <Eigen/Core>
@@ -42,8 +56,13 @@
 namespace regcal {
 
 struct FuseOptions {
-  // Splat half-extent in scan steps (see above).
-  double splat_extent = 0.75;
+  // Footprint limits in scan steps (see above).
+  double interior_extent = 0.6;
+  double boundary_extent = 1.0;
+  // Neighbours whose ranges differ by more than max(surface_jump_m,
+  // surface_jump_relative * range) are on different surfaces.
+  double surface_jump_m = 0.1;
+  double surface_jump_relative = 0.02;
   // Every splat covers at least the pixels within this radius of the point,
   // and at most this far along each footprint axis (a point very close to
   // the camera would otherwise cover the whole image).
@@ -72,7 +91,8 @@ struct FusedCloud {
   // structure) the isotropic step, both in radians.
   ScanPattern scan;
   double isotropic_step = 0.0;
-  cv::Mat1f depth;  // the depth buffer (+inf where no splat), camera size
+  long long boundary_points = 0;  // with a farther or missing neighbour
+  cv::Mat1f depth;                // the depth buffer (+inf where no splat), camera size
 };
 
 // `image_bgr` may be empty (visibility only, every colour hidden_rgb);

@@ -54,7 +54,9 @@ TEST(FuseCloudExperiment, DISABLED_Seeds) {
       continue;
     }
     FuseOptions f;
-    if (ext) f.splat_extent = std::atof(ext);
+    if (ext) f.boundary_extent = std::atof(ext);
+    if (std::getenv("IN")) f.interior_extent = std::atof(std::getenv("IN"));
+    if (std::getenv("JUMP")) f.surface_jump_relative = std::atof(std::getenv("JUMP"));
     const auto t0 = std::chrono::steady_clock::now();
     const FusedCloud fused =
         FuseCloud(scene.camera, scene.cam_from_lidar, scene.cloud.xyz, scene.cloud.ring,

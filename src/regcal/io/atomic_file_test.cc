@@ -141,5 +141,36 @@ TEST(AtomicFileDeathTest, WithoutCleanupTheTemporaryRemains) {
   EXPECT_EQ(CountEntries(dir.path()), 1);
 }
 
+// With the guard on (as in the CLI), a file that was read is never replaced,
+// whatever path names it; other files are written as usual.
+TEST(AtomicFileDeathTest, ProtectedInputIsNeverOverwritten) {
+  TempDir dir;
+  const std::string input = dir / "scene.yaml";
+  WriteTextFileAtomically(input, "frames: []\n");
+  fs::create_directories(dir / "sub");
+  EXPECT_EXIT(
+      {
+        ProtectInputFiles();
+        ReadFileBytes(input, "scene file");
+        int failures = 0;
+        for (const std::string& alias : {input, dir / "sub/../scene.yaml"}) {
+          try {
+            WriteTextFileAtomically(alias, "clobbered\n");
+            ++failures;
+          } catch (const Error& e) {
+            if (std::string(e.what()).find("it is an input of this run") == std::string::npos) {
+              ++failures;
+            }
+          }
+        }
+        WriteTextFileAtomically(dir / "calibration.json", "{}\n");  // not an input: written
+        std::exit(failures);
+      },
+      ::testing::ExitedWithCode(0), "");
+  EXPECT_EQ(test::ReadFile(input), "frames: []\n");
+  EXPECT_EQ(test::ReadFile(dir / "calibration.json"), "{}\n");
+  EXPECT_EQ(CountEntries(dir.path()), 3) << "a temporary was left behind";
+}
+
 }  // namespace
 }  // namespace regcal

@@ -210,7 +210,12 @@ double RequireNumber(const Json& doc, const std::string& key, const std::string&
     throw Error("camera file '" + path + "': field '" + key + "' must be a number, not " +
                 JsonTypeName(value));
   }
-  return value.get<double>();
+  const double number = value.get<double>();
+  if (!std::isfinite(number)) {
+    throw Error("camera file '" + path + "': field '" + key + "' is not a finite number (" +
+                value.dump() + " overflows a double); give its real value");
+  }
+  return number;
 }
 
 int RequireInteger(const Json& doc, const std::string& key, const std::string& path) {
@@ -235,6 +240,10 @@ std::vector<double> OptionalNumberArray(const Json& doc, const std::string& key,
     if (!v.is_number()) {
       throw Error("camera file '" + path + "': field '" + key + "' must hold numbers only, " +
                   "found " + JsonTypeName(v));
+    }
+    if (!std::isfinite(v.get<double>())) {
+      throw Error("camera file '" + path + "': field '" + key + "' holds a non-finite number (" +
+                  v.dump() + " overflows a double); give its real value");
     }
     values.push_back(v.get<double>());
   }

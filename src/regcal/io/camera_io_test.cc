@@ -254,5 +254,27 @@ TEST(CameraIo, CalibAnythingNonRigidReferenceIsRefused) {
   EXPECT_CONTAINS(message, "not a rigid transform");
 }
 
+TEST(CameraIo, NonFiniteIntrinsicsAreRefused) {
+  TempDir dir;
+  // JSON has no NaN: 1e400 (overflows to infinity) is how one gets there.
+  WriteFile(dir / "c.json", R"({"model": "pinhole", "width": 640, "height": 480, "fx": 1e400,
+                              "fy": 500, "cx": 320, "cy": 240})");
+  std::string message = ErrorMessage([&]() { ReadCamera(dir / "c.json"); });
+  EXPECT_CONTAINS(message, dir / "c.json");
+  EXPECT_CONTAINS(message, "'fx' is not a finite number");
+  WriteFile(dir / "c.json", R"({"model": "pinhole", "width": 640, "height": 480, "fx": 500,
+                              "fy": 500, "cx": 320, "cy": 240, "distortion": [0, -1e999, 0, 0]})");
+  message = ErrorMessage([&]() { ReadCamera(dir / "c.json"); });
+  EXPECT_CONTAINS(message, "'distortion' holds a non-finite number");
+  WriteFile(dir / "c.json", R"({"model": "pinhole", "width": 640, "height": 480, "fx": NaN,
+                              "fy": 500, "cx": 320, "cy": 240})");
+  message = ErrorMessage([&]() { ReadCamera(dir / "c.json"); });
+  EXPECT_CONTAINS(message, dir / "c.json");
+  EXPECT_CONTAINS(message, "JSON");
+  WriteFile(dir / "calib.txt", "K: nan 0 2 0 1 3 0 0 1\n");
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadCamera(dir / "calib.txt", 10, 10); }),
+                  "'nan' in K: is not a finite number");
+}
+
 }  // namespace
 }  // namespace regcal

@@ -388,5 +388,24 @@ TEST(CloudIo, WriterRefusesMismatchedFieldSizes) {
   EXPECT_FALSE(fs::exists(dir / "x.ply"));
 }
 
+// The reader keeps duplicate points as they are (a cloud may hold them: two
+// returns of one beam); meshing merges them (MeshFromPoints.
+// DuplicatePointsAreMerged). Nothing is lost or invented here.
+TEST(CloudIo, DuplicatePointsAreKeptAsRead) {
+  TempDir dir;
+  PointCloud cloud;
+  for (int i = 0; i < 5; ++i) {
+    cloud.xyz.emplace_back(1.0, 2.0, 3.0);
+    cloud.label.push_back(4);
+  }
+  cloud.xyz.emplace_back(1.0, 2.0, 3.5);
+  cloud.label.push_back(4);
+  WritePointCloudPly(dir / "dup.ply", cloud);
+  const PointCloud back = ReadPointCloud(dir / "dup.ply");
+  ASSERT_EQ(back.size(), 6u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(back.xyz[i], Eigen::Vector3d(1.0, 2.0, 3.0));
+  EXPECT_EQ(back.xyz[5], Eigen::Vector3d(1.0, 2.0, 3.5));
+}
+
 }  // namespace
 }  // namespace regcal

@@ -3,9 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "regcal/io/io_test_util.h"
 
@@ -98,6 +102,47 @@ TEST(MaskIo, WriteImageUsesTheExtension) {
   EXPECT_CONTAINS(ErrorMessage([&]() { WriteImage(dir / "a.nope", image); }), "a.nope");
   EXPECT_FALSE(fs::exists(dir / "a.nope"));
   EXPECT_CONTAINS(ErrorMessage([&]() { WriteImage(dir / "noext", image); }), "extension");
+}
+
+// A PNG whose IHDR claims width x height (the rest of a small valid file).
+std::string PngClaiming(uint32_t width, uint32_t height) {
+  std::vector<uchar> bytes;
+  cv::imencode(".png", cv::Mat1b(8, 8, uchar{255}), bytes);
+  std::string png(bytes.begin(), bytes.end());
+  for (int i = 0; i < 4; ++i) {
+    png[16 + i] = static_cast<char>(width >> (24 - 8 * i));
+    png[20 + i] = static_cast<char>(height >> (24 - 8 * i));
+  }
+  return png;
+}
+
+TEST(MaskIo, HugePngHeaderIsRefusedBeforeDecoding) {
+  TempDir dir;
+  const std::string path = dir / "huge.png";
+  const auto start = std::chrono::steady_clock::now();
+  test::WriteFile(path, PngClaiming(100000, 100000));
+  std::string message = ErrorMessage([&]() { ReadMask(path, 0, 0); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "claims 100000x100000 pixels, beyond the limit");
+  test::WriteFile(path, PngClaiming(20000, 20001));
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadMask(path, 0, 0); }), "beyond the limit");
+  // Within the per-side limit but not in all (4e8 pixels).
+  // 20000 x 20000 = 4e8 is within the limits, but a 100-byte file cannot
+  // hold 4e8 pixels (deflate packs at most 1032:1).
+  test::WriteFile(path, PngClaiming(20000, 20000));
+  message = ErrorMessage([&]() { ReadMask(path, 0, 0); });
+  EXPECT_CONTAINS(message, "which its");
+  EXPECT_CONTAINS(message, "cannot hold");
+  test::WriteFile(path, PngClaiming(0, 10));
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadMask(path, 0, 0); }), "claims 0x10");
+  test::WriteFile(path, PngClaiming(8, 8).substr(0, 20));
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadMask(path, 0, 0); }), "no IHDR chunk");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 1.0) << "refusals must not decode (or allocate) the claimed image";
+  // The control: the same file with its true size reads.
+  test::WriteFile(path, PngClaiming(8, 8));
+  EXPECT_EQ(cv::countNonZero(ReadMask(path, 8, 8)), 64);
 }
 
 }  // namespace

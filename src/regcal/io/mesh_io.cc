@@ -217,11 +217,18 @@ TriangleMesh ReadPlyMesh(const std::string& path) {
                       " vertex indices; a face needs at least 3");
         }
         for (const double index : polygon) {
-          if (index < 0.0 || index >= static_cast<double>(vertex_element->count)) {
+          // Written so that NaN fails too (a float-typed index list).
+          if (!(index >= 0.0 && index < static_cast<double>(vertex_element->count))) {
             std::ostringstream s;
             s << "refers to vertex " << std::fixed << std::setprecision(0) << index
-              << " but the file has " << vertex_element->count << " vertices (0.."
-              << vertex_element->count - 1 << "); fix the face list";
+              << " but the file has " << vertex_element->count << " vertices";
+            if (vertex_element->count > 0) s << " (0.." << vertex_element->count - 1 << ")";
+            s << "; fix the face list";
+            reader.Fail(s.str());
+          }
+          if (index != std::floor(index)) {
+            std::ostringstream s;
+            s << "refers to vertex " << index << ", not a whole number; fix the face list";
             reader.Fail(s.str());
           }
         }

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 
@@ -186,6 +187,40 @@ TEST(MeshIo, MalformedHeaderIsRefused) {
   EXPECT_CONTAINS(ErrorMessage([&]() { ReadPlyMesh(path); }), "unknown format");
   WriteFile(path, "solid stl\n");
   EXPECT_CONTAINS(ErrorMessage([&]() { ReadPlyMesh(path); }), "is not a PLY file");
+}
+
+// Face lists of a float type may hold NaN or fractions: a NaN index compares
+// false with every bound, so it must be refused explicitly (found by review
+// ahead of fuzz_ply_mesh; a cast of NaN to int is undefined behaviour).
+TEST(MeshIo, NanOrFractionalFaceIndexIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "bad.ply";
+  for (const std::string index : {"nan", "1.5", "-0.5", "inf"}) {
+    WriteFile(path, std::string(kAsciiHeader) +
+                        "element face 1\nproperty list uchar float vertex_indices\nend_header\n"
+                        "0 0 1\n1 0 1\n1 1 1\n0 1 1\n3 0 " + index + " 2\n");
+    const std::string message = ErrorMessage([&]() { ReadPlyMesh(path); });
+    EXPECT_CONTAINS(message, path);
+    EXPECT_CONTAINS(message, "face 0 refers to vertex");
+  }
+}
+
+// An element with a count but no properties has records of zero bytes: any
+// count passes the size check, and reading would loop `count` times.
+TEST(MeshIo, ElementWithoutPropertiesIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "bad.ply";
+  WriteFile(path,
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+            "property float y\nproperty float z\nelement junk 1000000000000\n"
+            "element face 1\nproperty list uchar int vertex_indices\nend_header\n" +
+                std::string(36, '\0') + std::string("\x03\0\0\0\0\1\0\0\0\2\0\0\0", 13));
+  const auto start = std::chrono::steady_clock::now();
+  std::string message = ErrorMessage([&]() { ReadPlyMesh(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "element 'junk' has 1000000000000 records but no properties");
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "no properties");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
 }
 
 }  // namespace

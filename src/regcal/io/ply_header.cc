@@ -209,6 +209,14 @@ void CheckPlyBodySize(const PlyHeader& header, const std::string& path) {
   long double needed = 0.0L;
   std::ostringstream claims;
   for (const PlyElement& e : header.elements) {
+    if (e.count > 0 && e.properties.empty()) {
+      // Records of no bytes: any count "fits", and reading them would loop
+      // `count` times over nothing.
+      std::ostringstream s;
+      s << "PLY file '" << path << "' has a malformed header: element '" << e.name << "' has "
+        << e.count << " records but no properties; re-export it as a standard PLY file";
+      throw Error(s.str());
+    }
     const long double per_record =
         header.format == PlyFormat::kAscii ? 2.0L : static_cast<long double>(e.MinRecordBytes());
     needed += per_record * static_cast<long double>(e.count);

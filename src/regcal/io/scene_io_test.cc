@@ -210,5 +210,24 @@ TEST(SceneIo, ReadsTheRealAcfrScene) {
   }
 }
 
+TEST(SceneIo, NonFiniteInitialPoseIsRefused) {
+  TempDir dir;
+  for (const std::string bad : {".nan", ".inf", "-.inf"}) {
+    const std::string message = SceneError(
+        dir, "camera: c.json\ninitial_cam_from_lidar: [[1, 0, 0, " + bad +
+                 "], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]\nframes:\n"
+                 "  - regions: [{name: r, mask: m.png, lidar: x.ply}]\n");
+    EXPECT_CONTAINS(message, "scene.yaml:2");
+    EXPECT_CONTAINS(message, "initial_cam_from_lidar");
+    EXPECT_CONTAINS(message, "non-finite");
+  }
+  // 1e400 is not a double at all: refused as not a number.
+  EXPECT_CONTAINS(SceneError(dir,
+                             "camera: c.json\ninitial_cam_from_lidar: [[1, 0, 0, 1e400], "
+                             "[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]\nframes:\n"
+                             "  - regions: [{name: r, mask: m.png, lidar: x.ply}]\n"),
+                  "4 rows of 4 numbers");
+}
+
 }  // namespace
 }  // namespace regcal

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -265,6 +266,26 @@ TEST(SceneLoader, RealAcfrScene) {
     EXPECT_EQ(frame.regions[0].mask.cols, scene.camera.width);
     EXPECT_GT(frame.regions[0].lidar.mesh.faces.size(), 10u);
   }
+}
+
+TEST_F(SceneLoaderTest, ThousandFramesOfMissingFilesFailOnTheFirst) {
+  // Frame 1 is complete; frames 2..1000 name clouds and masks that do not
+  // exist. The first missing one is named before any cloud or mask is read.
+  std::string yaml = "camera: camera.json\nframes:\n  - cloud: cloud.ply\n    regions: [{name: "
+                     "wall, mask: masks/wall.png, lidar_label: 3}]\n";
+  for (int f = 2; f <= 1000; ++f) {
+    yaml += "  - cloud: gone/cloud" + std::to_string(f) + ".pcd\n    regions: [{name: wall, " +
+            "mask: gone/mask" + std::to_string(f) + ".png, lidar_label: 3}]\n";
+  }
+  WriteFile(dir_ / "scene.yaml", yaml);
+  const auto start = std::chrono::steady_clock::now();
+  const std::string message = ErrorMessage([&]() { LoadScene(dir_ / "scene.yaml", {}); });
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_CONTAINS(message, (dir_.path() / "gone/cloud2.pcd").string());
+  EXPECT_CONTAINS(message, "frame 2");
+  EXPECT_CONTAINS(message, "does not exist");
+  EXPECT_LT(seconds, 2.0) << "the check must come before reading (and meshing) frame 1";
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "regcal/solver/calibrate.h"
 
 #include <algorithm>
+#include <iostream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -99,6 +100,44 @@ TEST(PerspectiveSolve, OutlineCorrectionReducesTheScanBias) {
   const Errors corrected = RunSeeds(ScanScene(), 12);
   const Errors uncorrected = RunSeeds(ScanScene(), 12, plain);
   EXPECT_LT(corrected.MedianTranslation(), uncorrected.MedianTranslation());
+}
+
+TEST(PerspectiveSolve, JointFramesOfOneRigBeatEachFrameAlone) {
+  // Eight rigs, each seen in three frames of 3 scanned regions: solved
+  // jointly, the pose error is well below that of the frames solved alone
+  // (medians over all rigs and frames).
+  std::vector<double> joint_rotation, single_rotation, joint_translation, single_translation;
+  SolveOptions solve;
+  solve.compute_delta = false;
+  for (int rig = 0; rig < 8; ++rig) {
+    SynthOptions o = ScanScene();
+    o.seed = 100 + 10 * rig;
+    const SynthScene first = GenerateSynthScene(o);
+    o.cam_from_lidar = first.cam_from_lidar;
+    o.initial_cam_from_lidar = first.initial_cam_from_lidar;
+    std::vector<Frame> all;
+    for (int f = 0; f < 3; ++f) {
+      o.seed = 100 + 10 * rig + f;
+      const SynthScene scene = GenerateSynthScene(o);
+      const std::vector<Frame> frames = FramesFromSynthScene(scene, {});
+      const CalibrationReport alone =
+          Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
+      single_rotation.push_back(RotationErrorDeg(alone.cam_from_lidar, first.cam_from_lidar));
+      single_translation.push_back(TranslationError(alone.cam_from_lidar, first.cam_from_lidar));
+      all.push_back(frames[0]);
+    }
+    const CalibrationReport joint =
+        Calibrate(first.camera, all, first.initial_cam_from_lidar, solve);
+    ASSERT_EQ(joint.regions.size(), 9u);
+    joint_rotation.push_back(RotationErrorDeg(joint.cam_from_lidar, first.cam_from_lidar));
+    joint_translation.push_back(TranslationError(joint.cam_from_lidar, first.cam_from_lidar));
+  }
+  const Errors e;
+  std::cout << "joint median " << e.Median(joint_rotation) << " deg " << e.Median(joint_translation)
+            << " m; single " << e.Median(single_rotation) << " deg "
+            << e.Median(single_translation) << " m\n";
+  EXPECT_LT(e.Median(joint_rotation), 0.75 * e.Median(single_rotation));
+  EXPECT_LT(e.Median(joint_translation), 0.75 * e.Median(single_translation));
 }
 
 TEST(PerspectiveSolve, ReportsDeltaAndUncertainty) {

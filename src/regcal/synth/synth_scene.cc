@@ -462,6 +462,44 @@ void ValidateOptions(const SynthOptions& o) {
   }
 }
 
+// An OCamCalib (Scaramuzza) camera of a circular fisheye whose image circle
+// (diameter 0.98 height) spans `fov_deg`: pol = a0 + a2 r^2 + a3 r^3 + a4 r^4
+// fitted (least squares) to an equidistant lens, z(r) = -r / tan(r / f) with
+// f = R / (fov / 2), so that a0 = -f < 0 as in real calibrations; invpol
+// (world2cam, in theta = atan(z / r)) fitted to pol by a degree-10
+// polynomial, as OCamCalib exports it.
+Camera MakeOcamCamera(int width, int height, double fov_deg) {
+  const double radius = 0.49 * height;
+  const double f = radius / DegToRad(0.5 * fov_deg);
+  const double r_max = 1.05 * radius;
+  const int samples = 400;
+  Eigen::MatrixXd a(samples, 4);
+  Eigen::VectorXd b(samples);
+  for (int i = 0; i < samples; ++i) {
+    const double r = r_max * (i + 0.5) / samples;
+    const double u = r / f;
+    a.row(i) << 1.0, r * r, r * r * r, r * r * r * r;
+    b[i] = -r * std::cos(u) / std::sin(u);
+  }
+  const Eigen::Vector4d c = a.colPivHouseholderQr().solve(b);
+  const std::vector<double> pol = {c[0], 0.0, c[1], c[2], c[3]};
+  auto eval_pol = [&](double r) { return c[0] + r * r * (c[1] + r * (c[2] + r * c[3])); };
+  const int degree = 10;
+  Eigen::MatrixXd ai(samples, degree + 1);
+  Eigen::VectorXd bi(samples);
+  for (int i = 0; i < samples; ++i) {
+    const double r = r_max * (i + 0.5) / samples;
+    const double theta = std::atan2(eval_pol(r), r);
+    double t = 1.0;
+    for (int k = 0; k <= degree; ++k, t *= theta) ai(i, k) = t;
+    bi[i] = r;
+  }
+  const Eigen::VectorXd ci = ai.colPivHouseholderQr().solve(bi);
+  const std::vector<double> invpol(ci.data(), ci.data() + ci.size());
+  return Camera::Ocam(width, height, pol, invpol, 0.5 * (height - 1), 0.5 * (width - 1), 1.0, 0.0,
+                      0.0);
+}
+
 Camera MakeCamera(const SynthOptions& o) {
   if (o.camera == "pinhole" || o.camera == "pinhole-distorted") {
     if (o.width < 16 || o.height < 16 || o.width > 100000 || o.height > 100000) {
@@ -474,6 +512,16 @@ Camera MakeCamera(const SynthOptions& o) {
     return Camera::Pinhole(o.width, o.height, f, f, kCxPerWidth * o.width, kCyPerHeight * o.height,
                            distortion);
   }
+  if (o.camera == "fisheye") {
+    // A 1280x960 equidistant (Kannala-Brandt) lens of about 200 degrees
+    // across the diagonal: f = 400 px.
+    return Camera::Fisheye(1280, 960, 400.0, 400.0, 641.5, 479.0, {-0.015, 0.004, -0.001, 0.0002});
+  }
+  if (o.camera == "unified") {
+    // A 1280x960 Mei camera, xi = 0.9 (wide catadioptric-like).
+    return Camera::Unified(1280, 960, 750.0, 750.0, 640.5, 480.5, 0.9, {-0.05, 0.01, 0.0003, -0.0002});
+  }
+  if (o.camera == "ocam") return MakeOcamCamera(1920, 1080, 190.0);
   return ReadCamera(o.camera);
 }
 
@@ -618,6 +666,9 @@ SynthScene GenerateSynthScene(const SynthOptions& options) {
   const double rig_angle = DegToRad(rng.Uniform(0.0, options.max_rig_rotation_deg));
   const Eigen::Vector3d rig_t = rng.UnitVector() * rng.Uniform(0.0, options.max_rig_translation_m);
   scene.cam_from_lidar = Rigid3d(nominal * RotationFromVector(rig_angle * rig_axis), rig_t);
+  // Several frames of one rig: the caller fixes the rig (the random draws
+  // above still happen, so the rest of the scene follows the seed alike).
+  if (options.cam_from_lidar) scene.cam_from_lidar = *options.cam_from_lidar;
   const Rigid3d lidar_from_cam = scene.cam_from_lidar.Inverse();
 
   // Initial pose: exactly initial_angle_deg about a uniform axis (applied in
@@ -629,6 +680,7 @@ SynthScene GenerateSynthScene(const SynthOptions& options) {
         Rigid3d(RotationFromVector(DegToRad(options.initial_angle_deg) * axis) *
                     scene.cam_from_lidar.RotationMatrix(),
                 scene.cam_from_lidar.translation + options.initial_distance_m * dir);
+    if (options.initial_cam_from_lidar) scene.initial_cam_from_lidar = *options.initial_cam_from_lidar;
   }
 
   // Which regions get non-convex outlines: round(fraction * N) of them, at
@@ -675,6 +727,12 @@ SynthScene GenerateSynthScene(const SynthOptions& options) {
           continue;
         }
         ray.normalize();
+        if (k == 0 && options.first_region_min_off_axis_deg > 0.0 &&
+            RadToDeg(std::acos(std::clamp(ray.z(), -1.0, 1.0))) <
+                options.first_region_min_off_axis_deg) {
+          rejections.Add("the first region must lie farther off the optical axis");
+          continue;
+        }
         const double distance = rng.Uniform(options.min_distance_m, options.max_distance_m);
         p.centre = distance * ray;
         // Normal: -ray tilted by a uniform angle in [0, max_tilt] towards a

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,7 +61,9 @@ std::vector<Eigen::Vector3i> TriangulateSimplePolygon(const std::vector<Eigen::V
 
 struct SynthOptions {
   // "pinhole", "pinhole-distorted" (k1 = -0.12, k2 = 0.16, like the bundled
-  // real camera) or a camera JSON path.
+  // real camera), "fisheye" (1280x960, ~200 deg diagonal), "unified"
+  // (1280x960, xi = 0.9), "ocam" (1920x1080, 190 deg image circle) or a
+  // camera file path.
   std::string camera = "pinhole";
   int width = 1920;
   int height = 1200;
@@ -82,7 +85,14 @@ struct SynthOptions {
   double initial_angle_deg = 5.0;   // start rotated this much from the truth
   double initial_distance_m = 0.3;  // and translated this far, random directions
   double max_rig_translation_m = 0.5;
-  double max_rig_rotation_deg = 10.0;  // about the nominal x-forward/z-up mounting
+  double max_rig_rotation_deg = 10.0;
+  // > 0: the first region's centre lies at least this far (degrees) from the
+  // optical axis (wide-angle cameras: regions far off-axis).
+  double first_region_min_off_axis_deg = 0.0;
+  // When set, the rig pose (truth) instead of a random one: frames of one rig.
+  std::optional<Rigid3d> cam_from_lidar;
+  // When set, the start instead of the perturbed truth.
+  std::optional<Rigid3d> initial_cam_from_lidar;  // about the nominal x-forward/z-up mounting
 };
 
 struct SynthRegion {

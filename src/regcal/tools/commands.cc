@@ -11,23 +11,22 @@
 #include "regcal/core/error.h"
 #include "regcal/io/calibration_io.h"
 #include "regcal/io/scene_loader.h"
+#include "regcal/solver/initial_pose.h"
 
 namespace regcal {
 
 CalibrationReport RunCalibrate(const CalibrateCommand& command, std::ostream& log) {
   const LoadedScene scene = LoadScene(command.scene, command.meshing);
-  Rigid3d initial;
-  if (command.initial) {
-    initial = ReadCamFromLidar(*command.initial);
-  } else if (scene.initial_cam_from_lidar) {
-    initial = *scene.initial_cam_from_lidar;
-  } else {
-    throw Error(command.scene +
-                ": no initial pose; add initial_cam_from_lidar to the scene or pass --initial "
-                "INIT.json (a calibration file with cam_from_lidar)");
-  }
   std::vector<Frame> frames = scene.frames;
-  const CalibrationReport report = Calibrate(scene.camera, frames, initial, command.solve);
+  CalibrationReport report;
+  if (command.initial) {
+    report = Calibrate(scene.camera, frames, ReadCamFromLidar(*command.initial), command.solve);
+  } else if (scene.initial_cam_from_lidar && !command.ignore_scene_initial) {
+    report = Calibrate(scene.camera, frames, *scene.initial_cam_from_lidar, command.solve);
+  } else {
+    log << "regcal: no initial pose given; estimating one from the regions' centroid directions\n";
+    report = CalibrateWithoutGuess(scene.camera, frames, command.solve);
+  }
   const std::string out = (std::filesystem::path(command.output_dir) / "calibration.json").string();
   WriteCalibrationJson(out, report);
 

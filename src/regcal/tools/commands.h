@@ -24,6 +24,7 @@ struct CalibrateCommand {
   std::string scene;                  // scene YAML
   std::string output_dir;
   std::optional<std::string> initial; // calibration file overriding the scene's start
+  bool ignore_scene_initial = false;   // estimate the start (SPEC §5.3) even if the scene has one
   SolveOptions solve;
   MeshingOptions meshing;
 };

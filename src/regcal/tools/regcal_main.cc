@@ -54,6 +54,12 @@ int main(int argc, char** argv) {
                         "flip boundary pixels totalling this % of each region's area")
       ->capture_default_str();
   synth_cmd->add_option("--init-angle", synth.initial_angle_deg, "deg")->capture_default_str();
+  synth_cmd->add_option("--off-axis", synth.first_region_min_off_axis_deg,
+                        "deg; the first region lies at least this far off the optical axis")
+      ->capture_default_str();
+  synth_cmd->add_option("--max-rig-rotation", synth.max_rig_rotation_deg,
+                        "deg, random rig rotation about the nominal mounting")
+      ->capture_default_str();
   synth_cmd->add_option("--init-distance", synth.initial_distance_m, "m")->capture_default_str();
   synth_cmd->add_option("-o,--output", synth_out, "output folder")->required();
 
@@ -65,7 +71,9 @@ int main(int argc, char** argv) {
   cal_cmd->add_option("scene", calibrate.scene, "scene YAML (SPEC §7)")->required();
   cal_cmd->add_option("-o,--output", calibrate.output_dir, "output folder")->required();
   cal_cmd->add_option("--initial", initial, "calibration file whose cam_from_lidar starts the solve");
-  cal_cmd->add_option("--formulation", calibrate.solve.formulation, "auto | perspective")
+  cal_cmd->add_flag("--no-initial", calibrate.ignore_scene_initial,
+                    "ignore the scene's initial pose and estimate one (centroid alignment)");
+  cal_cmd->add_option("--formulation", calibrate.solve.formulation, "auto | perspective | sphere")
       ->check(CLI::IsMember({"auto", "perspective", "sphere"}))
       ->capture_default_str();
   cal_cmd->add_option("--max-iterations", calibrate.solve.max_iterations)->capture_default_str();

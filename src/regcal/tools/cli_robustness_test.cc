@@ -1,0 +1,385 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// The real `regcal` binary (REGCAL_CLI) on hostile inputs: scenes written by
+// `regcal synth`, then corrupted. Each case must end with the documented exit
+// code (1 bad input, 3 solve failed), no crash signal, exactly one
+// "regcal: error:" line on stderr naming the file or region, and an existing
+// output left byte for byte as it was. Also: no input is ever overwritten, and
+// an interrupted run leaves no temporary or partial file.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "regcal/core/rigid3.h"
+#include "regcal/io/calibration_io.h"
+#include "regcal/io/cloud_io.h"
+#include "regcal/io/io_test_util.h"
+#include "regcal/io/mesh_io.h"
+
+extern char** environ;
+
+namespace regcal {
+namespace {
+
+namespace fs = std::filesystem;
+using test::ReadFile;
+using test::TempDir;
+using test::WriteFile;
+
+struct RunResult {
+  bool exited = false;   // ended by exit(), not by a signal
+  int exit_code = -1;    // when exited
+  int signal = 0;        // when killed by a signal
+  std::string out, err;
+  // The "regcal: error:" lines of stderr.
+  std::vector<std::string> ErrorLines() const {
+    std::vector<std::string> lines;
+    std::istringstream in(err);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("regcal: error:", 0) == 0) lines.push_back(line);
+    }
+    return lines;
+  }
+};
+
+// Starts REGCAL_CLI with `args`, stdout and stderr into files of `log_dir`.
+pid_t Start(const std::vector<std::string>& args, const std::string& log_dir) {
+  std::vector<std::string> full = {REGCAL_CLI};
+  full.insert(full.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : full) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  const std::string out = log_dir + "/stdout.txt", err = log_dir + "/stderr.txt";
+  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  EXPECT_EQ(rc, 0) << "cannot start " << REGCAL_CLI;
+  return rc == 0 ? pid : -1;
+}
+
+RunResult Wait(pid_t pid, const std::string& log_dir) {
+  RunResult result;
+  int status = 0;
+  if (pid > 0 && waitpid(pid, &status, 0) == pid) {
+    result.exited = WIFEXITED(status);
+    if (result.exited) result.exit_code = WEXITSTATUS(status);
+    if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
+  }
+  result.out = ReadFile(log_dir + "/stdout.txt");
+  result.err = ReadFile(log_dir + "/stderr.txt");
+  return result;
+}
+
+class CliRobustness : public ::testing::Test {
+ protected:
+  // `regcal synth` with small, fast settings plus `extra`, into `dir`.
+  void Synth(const std::string& dir, const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {"synth", "--width", "320", "--height", "240", "--regions",
+                                     "2", "--seed", "5", "-o", dir};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const RunResult r = Run(args);
+    ASSERT_TRUE(r.exited && r.exit_code == 0) << r.err;
+  }
+
+  RunResult Run(const std::vector<std::string>& args) {
+    return Wait(Start(args, logs_.path().string()), logs_.path().string());
+  }
+
+  // Runs `calibrate scene -o out_` over a previous calibration.json, and
+  // checks the common promises of a refused run: exit `code`, no signal, one
+  // error line holding each of `parts`, the previous output unchanged.
+  void ExpectRefused(const std::string& scene, int code, const std::vector<std::string>& parts,
+                     const std::vector<std::string>& extra = {}) {
+    const std::string previous = out_ / "calibration.json";
+    WriteFile(previous, "{\"previous\": true}\n");
+    std::vector<std::string> args = {"calibrate", scene, "-o", out_.path().string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const RunResult r = Run(args);
+    EXPECT_TRUE(r.exited) << "killed by signal " << r.signal << "\n" << r.err;
+    EXPECT_EQ(r.exit_code, code) << r.err;
+    const std::vector<std::string> errors = r.ErrorLines();
+    ASSERT_EQ(errors.size(), 1u) << "stderr:\n" << r.err;
+    for (const std::string& part : parts) EXPECT_CONTAINS(errors[0], part);
+    EXPECT_EQ(ReadFile(previous), "{\"previous\": true}\n") << "the previous output changed";
+    for (const auto& entry : fs::directory_iterator(out_.path())) {
+      EXPECT_EQ(entry.path().filename(), "calibration.json") << "left behind: " << entry.path();
+    }
+  }
+
+  // Replaces the text `from` by `to` in the scene file.
+  static void EditScene(const std::string& scene, const std::string& from, const std::string& to) {
+    std::string text = ReadFile(scene);
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from << " not in " << text;
+    text.replace(at, from.size(), to);
+    WriteFile(scene, text);
+  }
+
+  // Moves every vertex v of the mesh to f(v), f given the camera centre in
+  // lidar coordinates (from the scene's initial pose, as the solver starts).
+  void MoveMesh(const std::string& mesh_path, const std::string& initial_json,
+                const std::function<Eigen::Vector3d(const Eigen::Vector3d&,
+                                                    const Eigen::Vector3d&)>& f) {
+    TriangleMesh mesh = ReadPlyMesh(mesh_path);
+    const Eigen::Vector3d centre = ReadCamFromLidar(initial_json).TargetOriginInSource();
+    for (Eigen::Vector3d& v : mesh.vertices) v = f(v, centre);
+    fs::remove(mesh_path);
+    WritePlyMesh(mesh_path, mesh);
+  }
+
+  TempDir scene_, out_, logs_;
+};
+
+TEST_F(CliRobustness, HealthySceneCalibrates) {
+  // The baseline the cases below corrupt: it must work as it is.
+  Synth(scene_.path().string());
+  const RunResult r = Run({"calibrate", scene_ / "scene.yaml", "-o", out_.path().string()});
+  EXPECT_TRUE(r.exited && r.exit_code == 0) << r.err;
+  EXPECT_TRUE(r.ErrorLines().empty()) << r.err;
+  EXPECT_TRUE(fs::exists(out_ / "calibration.json"));
+}
+
+TEST_F(CliRobustness, MissingFiles) {
+  ExpectRefused(scene_ / "nowhere.yaml", 1, {scene_ / "nowhere.yaml", "does not exist"});
+  Synth(scene_.path().string());
+  fs::remove(scene_ / "masks/region1.png");
+  ExpectRefused(scene_ / "scene.yaml", 1, {"masks/region1.png", "does not exist", "region1"});
+}
+
+TEST_F(CliRobustness, TruncatedOrMalformedFiles) {
+  Synth(scene_.path().string());
+  const std::string scene = scene_ / "scene.yaml";
+  const std::string mesh = scene_ / "meshes/region0.ply";
+  const std::string mesh_bytes = ReadFile(mesh);
+  WriteFile(mesh, mesh_bytes.substr(0, mesh_bytes.size() - 20));
+  ExpectRefused(scene, 1, {"meshes/region0.ply", "truncated"});
+  WriteFile(mesh, "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty flaot x\n");
+  ExpectRefused(scene, 1, {"meshes/region0.ply"});
+  WriteFile(mesh, mesh_bytes);
+
+  // A region given as a PCD cloud: garbage in its body, then a cut header.
+  WriteFile(scene_ / "region0.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\n"
+            "HEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n4 five 6\n7 8 9\n");
+  EditScene(scene, "meshes/region0.ply", "region0.pcd");
+  ExpectRefused(scene, 1, {"region0.pcd", "'five'"});
+  WriteFile(scene_ / "region0.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4");
+  ExpectRefused(scene, 1, {"region0.pcd", "malformed header"});
+  EditScene(scene, "region0.pcd", "meshes/region0.ply");
+
+  const std::string camera = ReadFile(scene_ / "camera.json");
+  WriteFile(scene_ / "camera.json", camera.substr(0, camera.size() / 2));
+  ExpectRefused(scene, 1, {"camera.json"});
+  WriteFile(scene_ / "camera.json", camera);
+
+  const std::string yaml = ReadFile(scene);
+  WriteFile(scene, yaml + "  - {cloud: [unclosed\n");
+  ExpectRefused(scene, 1, {scene, "malformed YAML"});
+  WriteFile(scene, yaml.substr(0, yaml.find("frames:")));
+  ExpectRefused(scene, 1, {scene, "no 'frames'"});
+}
+
+TEST_F(CliRobustness, BadMasks) {
+  Synth(scene_.path().string());
+  const std::string scene = scene_ / "scene.yaml";
+  cv::imwrite(scene_ / "masks/region0.png", cv::Mat1b(100, 100, uchar{255}));
+  ExpectRefused(scene, 1, {"masks/region0.png", "100x100", "320x240"});
+  cv::imwrite(scene_ / "masks/region0.png", cv::Mat1b::zeros(240, 320));
+  ExpectRefused(scene, 1, {"masks/region0.png", "is empty"});
+  WriteFile(scene_ / "masks/region0.png", "GIF89a not a png");
+  ExpectRefused(scene, 1, {"masks/region0.png", "not a PNG"});
+}
+
+TEST_F(CliRobustness, LabelsWithTooFewPoints) {
+  Synth(scene_.path().string());
+  const std::string scene = scene_ / "scene.yaml";
+  // A frame cloud whose label 7 has two points and label 8 none.
+  PointCloud cloud;
+  for (int i = 0; i < 50; ++i) {
+    cloud.xyz.emplace_back(5.0, 0.01 * i, 0.02 * i);
+    cloud.label.push_back(i < 2 ? 7 : 1);
+  }
+  WritePointCloudPly(scene_ / "labelled.ply", cloud);
+  EditScene(scene, "  - image: image.png\n", "  - image: image.png\n    cloud: labelled.ply\n");
+  EditScene(scene, "lidar: meshes/region0.ply", "lidar_label: 7");
+  ExpectRefused(scene, 1, {"region0", "lidar_label 7 has 2 points", "labelled.ply"});
+  EditScene(scene, "lidar_label: 7", "lidar_label: 8");
+  ExpectRefused(scene, 1, {"region0", "lidar_label 8 has no points", "labelled.ply"});
+}
+
+TEST_F(CliRobustness, NonFiniteCoordinates) {
+  Synth(scene_.path().string());
+  const std::string scene = scene_ / "scene.yaml";
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  PointCloud cloud;
+  for (int i = 0; i < 10; ++i) cloud.xyz.emplace_back(i % 2 ? nan : inf, 1.0, -inf);
+  WritePointCloudPly(scene_ / "nan.ply", cloud);
+  EditScene(scene, "meshes/region0.ply", "nan.ply");
+  ExpectRefused(scene, 1, {"nan.ply", "none of its 10 points has finite coordinates"});
+  EditScene(scene, "nan.ply", "meshes/region0.ply");
+
+  TriangleMesh mesh = ReadPlyMesh(scene_ / "meshes/region1.ply");
+  mesh.vertices[0].x() = inf;
+  fs::remove(scene_ / "meshes/region1.ply");
+  WritePlyMesh(scene_ / "meshes/region1.ply", mesh);
+  ExpectRefused(scene, 1, {"meshes/region1.ply", "non-finite"});
+
+  // In the initial pose: YAML's .nan.
+  Synth(scene_.path().string());
+  const std::string yaml = ReadFile(scene);
+  const size_t row = yaml.find('[', yaml.find("initial_cam_from_lidar"));
+  std::string broken = yaml;
+  broken.replace(row + 1, yaml.find(',', row) - row - 1, ".nan");
+  WriteFile(scene, broken);
+  ExpectRefused(scene, 1, {scene, "initial_cam_from_lidar", "non-finite"});
+}
+
+TEST_F(CliRobustness, RegionBehindTheCamera) {
+  Synth(scene_.path().string());
+  // Point reflection through the camera centre: the same view ray, behind.
+  MoveMesh(scene_ / "meshes/region1.ply", scene_ / "initial.json",
+           [](const Eigen::Vector3d& v, const Eigen::Vector3d& c) -> Eigen::Vector3d {
+             return 2.0 * c - v;
+           });
+  ExpectRefused(scene_ / "scene.yaml", 1, {"region1", "behind the camera"});
+}
+
+TEST_F(CliRobustness, NoConvergence) {
+  Synth(scene_.path().string());
+  ExpectRefused(scene_ / "scene.yaml", 3, {"converge"}, {"--max-iterations", "1"});
+}
+
+TEST_F(CliRobustness, CoplanarRegionsAreDegenerate) {
+  Synth(scene_.path().string());
+  // Region 1 slid along its view rays onto region 0's plane: the image is the
+  // same, but two coplanar regions do not fix the pose.
+  const TriangleMesh plane = ReadPlyMesh(scene_ / "meshes/region0.ply");
+  const Eigen::Vector3d a = plane.vertices[plane.faces[0][0]];
+  const Eigen::Vector3d n = (plane.vertices[plane.faces[0][1]] - a)
+                                .cross(plane.vertices[plane.faces[0][2]] - a)
+                                .normalized();
+  MoveMesh(scene_ / "meshes/region1.ply", scene_ / "initial.json",
+           [&](const Eigen::Vector3d& v, const Eigen::Vector3d& c) -> Eigen::Vector3d {
+             const double t = n.dot(a - c) / n.dot(v - c);
+             return c + t * (v - c);
+           });
+  ExpectRefused(scene_ / "scene.yaml", 3, {"degenerate"});
+}
+
+// Every file under `dir` (relative path -> bytes).
+std::map<std::string, std::string> Snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (entry.is_regular_file()) {
+      files[fs::relative(entry.path(), dir).string()] = ReadFile(entry.path().string());
+    }
+  }
+  return files;
+}
+
+TEST_F(CliRobustness, CalibrateIntoTheSceneFolderChangesNoInput) {
+  Synth(scene_.path().string());
+  const std::map<std::string, std::string> before = Snapshot(scene_.path());
+  const RunResult r = Run({"calibrate", scene_ / "scene.yaml", "-o", scene_.path().string()});
+  ASSERT_TRUE(r.exited && r.exit_code == 0) << r.err;
+  std::map<std::string, std::string> after = Snapshot(scene_.path());
+  EXPECT_EQ(after.count("calibration.json"), 1u);
+  after.erase("calibration.json");
+  EXPECT_EQ(after, before) << "calibrate changed or added a file in the scene folder";
+
+  // --initial taken from the output folder is an input too: refused, intact.
+  const std::string previous = ReadFile(scene_ / "calibration.json");
+  const RunResult again = Run({"calibrate", scene_ / "scene.yaml", "-o", scene_.path().string(),
+                               "--initial", scene_ / "calibration.json"});
+  EXPECT_TRUE(again.exited);
+  EXPECT_EQ(again.exit_code, 1) << again.err;
+  ASSERT_EQ(again.ErrorLines().size(), 1u) << again.err;
+  EXPECT_CONTAINS(again.ErrorLines()[0], "it is an input of this run");
+  EXPECT_EQ(ReadFile(scene_ / "calibration.json"), previous);
+}
+
+TEST_F(CliRobustness, SynthOverItsOwnCameraFileIsRefused) {
+  Synth(scene_.path().string());
+  const std::map<std::string, std::string> before = Snapshot(scene_.path());
+  const RunResult r = Run({"synth", "--camera", scene_ / "camera.json", "--regions", "2",
+                           "--seed", "9", "-o", scene_.path().string()});
+  EXPECT_TRUE(r.exited);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  ASSERT_EQ(r.ErrorLines().size(), 1u) << r.err;
+  EXPECT_CONTAINS(r.ErrorLines()[0], "camera.json");
+  EXPECT_CONTAINS(r.ErrorLines()[0], "input of this run");
+  // Nothing of the previous scene changed, and no temporary is left.
+  EXPECT_EQ(Snapshot(scene_.path()), before);
+}
+
+// SIGINT / SIGTERM at increasing delays into a synth run that writes a large
+// scanned cloud over a previous run of the same command (same seed, so the
+// same bytes): whatever the moment, no temporary remains and every file is the
+// complete previous (= new) version, never a partial one.
+TEST_F(CliRobustness, InterruptLeavesNoPartialFile) {
+  const std::vector<std::string> big = {"--lidar", "scan", "--rings", "128", "--azimuth-step",
+                                        "0.1", "--min-radius", "15", "--max-radius", "25"};
+  Synth(scene_.path().string(), big);
+  const std::map<std::string, std::string> reference = Snapshot(scene_.path());
+  ASSERT_GT(reference.at("cloud.ply").size(), 1000000u) << "the job must write a big file";
+  std::vector<std::string> args = {"synth", "--width", "320", "--height", "240", "--regions", "2",
+                                   "--seed", "5", "-o", scene_.path().string()};
+  args.insert(args.end(), big.begin(), big.end());
+
+  // How long one run takes, to spread the signals over it.
+  const auto start = std::chrono::steady_clock::now();
+  const RunResult full = Run(args);
+  ASSERT_TRUE(full.exited && full.exit_code == 0) << full.err;
+  const double run_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  int interrupted = 0;
+  for (int k = 0; k < 12; ++k) {
+    const int signal_number = k % 2 == 0 ? SIGINT : SIGTERM;
+    const pid_t pid = Start(args, logs_.path().string());
+    ASSERT_GT(pid, 0);
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(run_ms * (k + 1) / 13));
+    ::kill(pid, signal_number);
+    const RunResult r = Wait(pid, logs_.path().string());
+    if (!r.exited) {
+      EXPECT_EQ(r.signal, signal_number) << "ended by another signal";
+      ++interrupted;
+    } else {
+      EXPECT_EQ(r.exit_code, 0) << r.err;
+    }
+    const std::map<std::string, std::string> now = Snapshot(scene_.path());
+    for (const auto& [name, bytes] : now) {
+      EXPECT_EQ(name.find(".tmp."), std::string::npos) << "temporary left after signal: " << name;
+      ASSERT_EQ(reference.count(name), 1u) << "unexpected file " << name;
+      EXPECT_TRUE(bytes == reference.at(name)) << name << " is not the complete file";
+    }
+    EXPECT_EQ(now.size(), reference.size());
+  }
+  EXPECT_GE(interrupted, 6) << "too few runs were interrupted to test anything";
+}
+
+}  // namespace
+}  // namespace regcal
