@@ -12,10 +12,14 @@
 // (bilinear); the others a neutral colour.
 //
 // Footprint: the cell of the lidar's sampling around the point, so that its
-// size in pixels follows the point spacing and the range. The cloud's scan
-// pattern (region/lidar_region.h EstimateScanPattern: the `ring` field or
-// elevation clusters, azimuth step a, ring step b) gives each point its
-// neighbours on the scan grid: the previous / next return along its ring
+// size in pixels follows the point spacing and the range. Only the points
+// that project into the image or near it (within max_splat_radius_px) take
+// part. Their scan grid: rings from the `ring` field (ordered by mean
+// elevation), else from elevation clusters split at gaps of more than 3/8 of
+// the ring step b (b from region/lidar_region.h EstimateScanPattern of an
+// evenly spread sample of at most 4000 of the points, when not given); the
+// azimuth step a is the median gap between consecutive azimuths of a ring.
+// The grid gives each point its neighbours: the previous / next return along its ring
 // (within 1.5 a) and the nearest-azimuth return on the rings below / above
 // (within a). A neighbour is on the same surface when their ranges differ by
 // at most max(surface_jump_m, surface_jump_relative * range). Per axis (along
@@ -39,13 +43,15 @@
 // a margin, without reaching a neighbour's pixel, so that points of steep
 // surfaces (ground at grazing incidence) do not hide each other. Every
 // footprint also covers the disc of `min_splat_radius_px` around the point.
-// Without a ring structure each point's footprint is the square
-// +-interior_extent * 1.5 s about it along the two scan tangents, s the
-// median angle between neighbouring directions (sampled).
+// Without a ring structure (fewer than two rings) each point's footprint is
+// the square +-interior_extent * 1.5 s about it along the two scan
+// tangents, s the median angle between neighbouring directions (sampled).
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
+#include <utility>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -93,6 +99,28 @@ struct FusedCloud {
   double isotropic_step = 0.0;
   long long boundary_points = 0;  // with a farther or missing neighbour
   cv::Mat1f depth;                // the depth buffer (+inf where no splat), camera size
+};
+
+// Fuses clouds into images, keeping its buffers from one call to the next
+// (a stream of frames allocates them once). Not thread-safe; one per thread.
+class CloudFuser {
+ public:
+  CloudFuser();
+  ~CloudFuser();
+  CloudFuser(const CloudFuser&) = delete;
+  CloudFuser& operator=(const CloudFuser&) = delete;
+
+  // As FuseCloud below; the result stays valid until the next call.
+  const FusedCloud& Fuse(const Camera& camera, const Rigid3d& cam_from_lidar,
+                         const std::vector<Eigen::Vector3d>& points, const std::vector<int>& rings,
+                         const cv::Mat3b& image_bgr, const FuseOptions& options);
+  // Moves the last result out (the next call allocates it anew).
+  FusedCloud Release() { return std::move(result_); }
+
+ private:
+  struct Workspace;
+  std::unique_ptr<Workspace> workspace_;
+  FusedCloud result_;
 };
 
 // `image_bgr` may be empty (visibility only, every colour hidden_rgb);

@@ -40,7 +40,13 @@ TEST(FuseCloudExperiment, DISABLED_Seeds) {
   const double rmax = std::getenv("RMAX") ? std::atof(std::getenv("RMAX")) : 0;
   FusionScore total;
   for (int seed = 1; seed <= seeds; ++seed) {
-    SynthOptions o = OcclusionOptions(cam ? cam : "pinhole", seed);
+    std::string camera = cam ? cam : "pinhole";
+    if (camera == "fisheye") {
+      camera = "/tmp/regcal_fisheye_camera.json";
+      WriteCameraJson(camera, Camera::Fisheye(1280, 1024, 420, 420, 641.5, 509.5,
+                                              {0.03, -0.01, 0.002, -0.0003}));
+    }
+    SynthOptions o = OcclusionOptions(camera, seed);
     if (rings) o.lidar.rings = rings;
     if (az) o.lidar.azimuth_step_deg = az;
     if (rmax) o.max_region_radius_deg = rmax;

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "regcal/core/error.h"
@@ -125,6 +126,7 @@ PcdHeader ReadPcdHeader(const std::string& path) {
   };
   bool have_size = false, have_type = false, have_count = false, have_width = false,
        have_height = false, have_points = false;
+  std::set<std::string> seen_keys;
   std::string line;
   int line_number = 0;
   uint64_t consumed = 0;
@@ -139,6 +141,11 @@ PcdHeader ReadPcdHeader(const std::string& path) {
     if (key.empty() || key[0] == '#') continue;
     std::vector<std::string> values;
     for (std::string v; tokens >> v;) values.push_back(v);
+    // Each key once: a second FIELDS (or SIZE, ...) line would leave the
+    // per-field lists of different lengths (found by fuzz_pcd).
+    if (!seen_keys.insert(key == "COLUMNS" ? std::string("FIELDS") : key).second) {
+      fail(line_number, key + " appears twice");
+    }
     auto need_fields = [&]() {
       if (h.fields.empty()) fail(line_number, key + " comes before FIELDS");
       if (values.size() != h.fields.size()) {

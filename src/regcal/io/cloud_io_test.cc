@@ -407,5 +407,23 @@ TEST(CloudIo, DuplicatePointsAreKeptAsRead) {
   EXPECT_EQ(back.xyz[5], Eigen::Vector3d(1.0, 2.0, 3.5));
 }
 
+// Found by fuzz_pcd (heap-buffer-overflow): a second FIELDS line reset the
+// field list but not the sizes, and the point size was read past the counts.
+TEST(CloudIo, RepeatedPcdHeaderLineIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "twice.pcd";
+  WriteFile(path,
+            "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+            "POINTS 1\nDATA ascii\n1 2 3\n");
+  std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "malformed header (line 4): FIELDS appears twice");
+  WriteFile(path, "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "POINTS appears twice");
+  // The control: once each, it reads.
+  WriteFile(path, "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  EXPECT_EQ(ReadPointCloud(path).size(), 1u);
+}
+
 }  // namespace
 }  // namespace regcal

@@ -195,7 +195,7 @@ TEST(MeshIo, MalformedHeaderIsRefused) {
 TEST(MeshIo, NanOrFractionalFaceIndexIsRefused) {
   TempDir dir;
   const std::string path = dir / "bad.ply";
-  for (const std::string index : {"nan", "1.5", "-0.5", "inf"}) {
+  for (const char* index : {"nan", "1.5", "-0.5", "inf"}) {
     WriteFile(path, std::string(kAsciiHeader) +
                         "element face 1\nproperty list uchar float vertex_indices\nend_header\n"
                         "0 0 1\n1 0 1\n1 1 1\n0 1 1\n3 0 " + index + " 2\n");

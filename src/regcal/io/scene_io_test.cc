@@ -212,9 +212,9 @@ TEST(SceneIo, ReadsTheRealAcfrScene) {
 
 TEST(SceneIo, NonFiniteInitialPoseIsRefused) {
   TempDir dir;
-  for (const std::string bad : {".nan", ".inf", "-.inf"}) {
+  for (const char* bad : {".nan", ".inf", "-.inf"}) {
     const std::string message = SceneError(
-        dir, "camera: c.json\ninitial_cam_from_lidar: [[1, 0, 0, " + bad +
+        dir, std::string("camera: c.json\ninitial_cam_from_lidar: [[1, 0, 0, ") + bad +
                  "], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]\nframes:\n"
                  "  - regions: [{name: r, mask: m.png, lidar: x.ply}]\n");
     EXPECT_CONTAINS(message, "scene.yaml:2");

@@ -125,7 +125,8 @@ class CliRobustness : public ::testing::Test {
     for (const std::string& part : parts) EXPECT_CONTAINS(errors[0], part);
     EXPECT_EQ(ReadFile(previous), "{\"previous\": true}\n") << "the previous output changed";
     for (const auto& entry : fs::directory_iterator(out_.path())) {
-      EXPECT_EQ(entry.path().filename(), "calibration.json") << "left behind: " << entry.path();
+      EXPECT_EQ(entry.path().filename().string(), "calibration.json")
+          << "left behind: " << entry.path().string();
     }
   }
 
