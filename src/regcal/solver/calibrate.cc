@@ -136,7 +136,7 @@ double ViewingAngleDeg(const LidarRegion& region, const Rigid3d& cam_from_lidar)
 }
 
 // The perspective formulation needs every vertex in front of the camera;
-// the sphere formulation needs the region inside the model's field of view.
+// either needs the region to project into the image somewhere.
 void CheckVisible(const Camera& camera, const PreparedRegion& r, const Rigid3d& cam_from_lidar,
                   bool sphere) {
   int behind = 0, outside = 0;
@@ -144,7 +144,9 @@ void CheckVisible(const Camera& camera, const PreparedRegion& r, const Rigid3d& 
     const Eigen::Vector3d p = cam_from_lidar * v;
     Eigen::Vector2d uv;
     if (!(p.z() > 1e-6)) ++behind;
-    if (!camera.Project(p, &uv)) ++outside;
+    if (!camera.Project(p, &uv) || uv.x() < -0.5 || uv.y() < -0.5 || uv.x() > camera.width - 0.5 ||
+        uv.y() > camera.height - 0.5)
+      ++outside;
   }
   const std::string total = std::to_string(r.pair->lidar.mesh.vertices.size());
   if (!sphere && behind > 0) {
@@ -153,7 +155,7 @@ void CheckVisible(const Camera& camera, const PreparedRegion& r, const Rigid3d& 
                 "initial cam_from_lidar (a camera-from-lidar transform, SPEC §2) or drop the "
                 "region");
   }
-  if (sphere && outside == static_cast<int>(r.pair->lidar.mesh.vertices.size())) {
+  if (outside == static_cast<int>(r.pair->lidar.mesh.vertices.size())) {
     throw Error(r.label + ": the lidar region lies entirely outside the camera's field of view "
                           "at the initial pose; check the initial cam_from_lidar or drop the "
                           "region");
