@@ -32,13 +32,13 @@ const BenchScene& ScanScene() {
     o.num_regions = 3;
     o.seed = 5;
     o.scan = true;
-    o.min_distance_m = 4.0;
-    o.max_distance_m = 7.0;
+    o.min_distance_m = 3.0;
+    o.max_distance_m = 5.0;
     o.min_region_radius_deg = 8.0;
-    // A dense scan (128 rings over 26.9 deg, 0.08 deg azimuth) so that the
+    // A dense scan (128 rings over 26.9 deg, 0.025 deg azimuth) so that the
     // three regions hold about 30k points.
     o.lidar.rings = 128;
-    o.lidar.azimuth_step_deg = 0.08;
+    o.lidar.azimuth_step_deg = 0.025;
     BenchScene b;
     b.scene = GenerateSynthScene(o);
     b.frames = FramesFromSynthScene(b.scene, {});
@@ -101,6 +101,25 @@ void BM_PerspectiveWholeSolve(benchmark::State& state) {
   state.counters["rotation_error_deg"] = error_deg;
 }
 BENCHMARK(BM_PerspectiveWholeSolve)->Unit(benchmark::kMillisecond);
+
+// The same pinhole scene solved on the unit sphere (SPEC §5.2): the ratio to
+// BM_PerspectiveWholeSolve, measured in one run.
+void BM_SphereWholeSolve(benchmark::State& state) {
+  const BenchScene& b = ScanScene();
+  SolveOptions options;
+  options.compute_delta = false;
+  options.formulation = "sphere";
+  double error_deg = 0;
+  for (auto _ : state) {
+    const CalibrationReport r =
+        Calibrate(b.scene.camera, b.frames, b.scene.initial_cam_from_lidar, options);
+    error_deg = RotationErrorDeg(r.cam_from_lidar, b.scene.cam_from_lidar);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["lidar_points"] = static_cast<double>(b.points);
+  state.counters["rotation_error_deg"] = error_deg;
+}
+BENCHMARK(BM_SphereWholeSolve)->Unit(benchmark::kMillisecond);
 
 // Meshing the three regions from their points (plane fit, scan cells) and
 // solving: the whole job after the files are read.
