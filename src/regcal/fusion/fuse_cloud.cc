@@ -20,17 +20,54 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// One point's footprint in the image: centre (u, v), the inverse of the
-// matrix [j_az j_el] (pixel offset -> footprint coordinates (s, t)), the
-// limits s in [-s_prev, s_next], t in [-t_prev, t_next], the pixel box it
-// covers (inclusive) and its distance from the camera centre.
+// One point's footprint in the image: centre (u, v), its pixel box
+// (inclusive), its distance from the camera centre, and on row y (dy = y - v)
+// the parallelogram's pixels x - u in
+//   [max(lo[0] + slope[0] dy, lo[1] + slope[1] dy),
+//    min(hi[0] + slope[0] dy, hi[1] + slope[1] dy)],
+// one bound pair per footprint coordinate (see SetParallelogram).
 struct Splat {
   float u = 0.0f, v = 0.0f;
-  float i00 = 0.0f, i01 = 0.0f, i10 = 0.0f, i11 = 0.0f;
-  float s_prev = 0.0f, s_next = 0.0f, t_prev = 0.0f, t_next = 0.0f;
+  float lo[2] = {0.0f, 0.0f}, hi[2] = {0.0f, 0.0f}, slope[2] = {0.0f, 0.0f};
   int x0 = 0, x1 = -1, y0 = 0, y1 = -1;
+  int py0 = 0, py1 = -1;  // rows the parallelogram may cover
+  bool disc = false;      // the disc of min_splat_radius_px reaches beyond the parallelogram
   float range = kInf;
 };
+
+// ceil and floor of a float to int, without a library call.
+inline int CeilToInt(float f) {
+  const int i = static_cast<int>(f);
+  return i < f ? i + 1 : i;
+}
+inline int FloorToInt(float f) {
+  const int i = static_cast<int>(f);
+  return i > f ? i - 1 : i;
+}
+
+// The footprint coordinate f = c dx + o dy must lie in [f_min, f_max]: on row
+// dy, dx in [(f_min - o dy) / c, (f_max - o dy) / c] (swapped when c < 0), a
+// bound pair with slope -o / c. When c ~ 0 the coordinate does not depend on
+// x: it bounds the rows instead (dy in [f_min / o, f_max / o], swapped when
+// o < 0), narrowing [*dy_lo, *dy_hi].
+void SetBounds(double c, double o, double f_min, double f_max, float* lo, float* hi, float* slope,
+               double* dy_lo, double* dy_hi) {
+  if (std::abs(c) > 1e-9 * std::max(1.0, std::abs(o))) {
+    *lo = static_cast<float>((c > 0 ? f_min : f_max) / c);
+    *hi = static_cast<float>((c > 0 ? f_max : f_min) / c);
+    *slope = static_cast<float>(-o / c);
+    return;
+  }
+  *lo = -std::numeric_limits<float>::infinity();
+  *hi = std::numeric_limits<float>::infinity();
+  *slope = 0.0f;
+  if (std::abs(o) > 0.0) {
+    *dy_lo = std::max(*dy_lo, (o > 0 ? f_min : f_max) / o);
+    *dy_hi = std::min(*dy_hi, (o > 0 ? f_max : f_min) / o);
+  } else if (f_min > 0.0 || f_max < 0.0) {
+    *dy_hi = *dy_lo - 1.0;  // never inside
+  }
+}
 
 // Neighbours of a point on the scan grid, -1 when none: along its ring
 // (previous / next azimuth) and across rings (the ring below / above).
@@ -42,6 +79,12 @@ double WrapAngle(double a) {
   while (a > kPi) a -= 2.0 * kPi;
   while (a < -kPi) a += 2.0 * kPi;
   return a;
+}
+
+// Scales `j` down to at most `max_length`.
+Eigen::Vector2d CapLength(const Eigen::Vector2d& j, double max_length) {
+  const double n = j.norm();
+  return n > max_length ? Eigen::Vector2d(j * (max_length / n)) : j;
 }
 
 double MedianOf(std::vector<double>* values) {
@@ -65,9 +108,10 @@ struct CloudFuser::Workspace {
   std::vector<int> ring_start;                 // ring r holds by_ring[ring_start[r] .. [r + 1])
   std::vector<std::pair<float, int>> by_ring;  // (azimuth, point), sorted per ring
   std::vector<double> ring_elevation;
-  std::vector<ScanNeighbours> neighbours;  // by point index
-  std::vector<int> in_image;               // points inside the image
-  std::vector<Splat> splats;               // of in_image, same order
+  std::vector<ScanNeighbours> neighbours;    // by point index
+  std::vector<int> in_image;                 // points inside the image
+  std::vector<Splat> splats;                 // of in_image, same order
+  std::vector<int> band_start, band_splats;  // footprints per band of rows
   std::vector<double> scratch;
 };
 
@@ -163,9 +207,10 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
   cv::parallel_for_(cv::Range(0, m), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
       const Eigen::Vector3d& p = points[w.candidates[k]];
-      w.azimuth[w.candidates[k]] = static_cast<float>(std::atan2(p.y(), p.x()));
+      const float x = static_cast<float>(p.x()), y = static_cast<float>(p.y());
+      w.azimuth[w.candidates[k]] = std::atan2(y, x);
       w.elevation[w.candidates[k]] =
-          static_cast<float>(std::atan2(p.z(), std::hypot(p.x(), p.y())));
+          static_cast<float>(std::atan2(static_cast<float>(p.z()), std::sqrt(x * x + y * y)));
     }
   });
   double a = options.scan.valid() ? options.scan.azimuth_step : 0.0;
@@ -173,17 +218,39 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
   w.ring_of.assign(n, -1);
   int num_rings = 0;
   if (!rings.empty()) {
-    // Ring labels, renumbered by increasing mean elevation.
+    // Ring labels, renumbered by increasing mean elevation; a table when
+    // the labels are small integers (as sensors write them), else a sorted
+    // list.
+    int lo = std::numeric_limits<int>::max(), hi = std::numeric_limits<int>::min();
+    for (int i : w.candidates) {
+      lo = std::min(lo, rings[i]);
+      hi = std::max(hi, rings[i]);
+    }
     std::vector<int> labels;
-    labels.reserve(m);
-    for (int i : w.candidates) labels.push_back(rings[i]);
-    std::sort(labels.begin(), labels.end());
-    labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+    std::vector<int> table;
+    if (static_cast<long long>(hi) - lo < (1 << 20)) {
+      table.assign(static_cast<size_t>(hi - lo) + 1, -1);
+      for (int i : w.candidates) table[rings[i] - lo] = 0;
+      for (size_t k = 0; k < table.size(); ++k) {
+        if (table[k] < 0) continue;
+        table[k] = static_cast<int>(labels.size());
+        labels.push_back(static_cast<int>(k) + lo);
+      }
+    } else {
+      for (int i : w.candidates) labels.push_back(rings[i]);
+      std::sort(labels.begin(), labels.end());
+      labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+    }
+    auto slot_of = [&](int label) {
+      return table.empty()
+                 ? static_cast<int>(std::lower_bound(labels.begin(), labels.end(), label) -
+                                    labels.begin())
+                 : table[label - lo];
+    };
     std::vector<double> sum(labels.size(), 0.0);
     std::vector<int> count(labels.size(), 0);
     for (int i : w.candidates) {
-      const int slot = static_cast<int>(std::lower_bound(labels.begin(), labels.end(), rings[i]) -
-                                        labels.begin());
+      const int slot = slot_of(rings[i]);
       w.ring_of[i] = slot;
       sum[slot] += w.elevation[i];
       ++count[slot];
@@ -256,9 +323,11 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
       }
     });
     if (!(a > 0.0)) {
+      // Median of the gaps (at most ~20000, evenly spread).
+      const int stride = std::max(1, m / 20000);
       w.scratch.clear();
       for (int r = 0; r < num_rings; ++r)
-        for (int k = w.ring_start[r]; k + 1 < w.ring_start[r + 1]; ++k) {
+        for (int k = w.ring_start[r]; k + 1 < w.ring_start[r + 1]; k += stride) {
           const double gap = w.by_ring[k + 1].first - w.by_ring[k].first;
           if (gap > 1e-6) w.scratch.push_back(gap);
         }
@@ -296,35 +365,34 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
       }
     });
     // Across rings: the nearest azimuth within a on the ring below / above,
-    // when the rings are at most 2.5 b apart.
-    auto nearest = [&](int r, float az) {
-      const auto first = w.by_ring.begin() + w.ring_start[r];
-      const auto last = w.by_ring.begin() + w.ring_start[r + 1];
-      const int count = static_cast<int>(last - first);
-      if (count == 0) return -1;
-      const int k = static_cast<int>(std::lower_bound(first, last, std::make_pair(az, -1)) - first);
-      int best = -1;
-      double best_gap = a;
-      for (int c : {k % count, (k + count - 1) % count}) {
-        const double gap = std::abs(WrapAngle(first[c].first - az));
-        if (gap <= best_gap) {
-          best_gap = gap;
-          best = first[c].second;
+    // when the rings are at most 2.5 b apart; both rings are sorted, so one
+    // walk along the other ring finds them all.
+    auto link = [&](int r, int other, bool up) {
+      const int first = w.ring_start[other], count = w.ring_start[other + 1] - first;
+      if (count == 0) return;
+      int j = 0;
+      for (int k = w.ring_start[r]; k < w.ring_start[r + 1]; ++k) {
+        const auto& [az, i] = w.by_ring[k];
+        while (j < count && w.by_ring[first + j].first < az) ++j;
+        if (!w.inside[i]) continue;  // only points inside the image get a footprint
+        int best = -1;
+        double best_gap = a;
+        for (int c : {j % count, (j + count - 1) % count}) {
+          const double gap = std::abs(WrapAngle(w.by_ring[first + c].first - az));
+          if (gap <= best_gap) {
+            best_gap = gap;
+            best = w.by_ring[first + c].second;
+          }
         }
+        (up ? w.neighbours[i].up : w.neighbours[i].down) = best;
       }
-      return best;
     };
     cv::parallel_for_(cv::Range(0, num_rings), [&](const cv::Range& range) {
       for (int r = range.start; r < range.end; ++r) {
-        const bool up =
-            r + 1 < num_rings && w.ring_elevation[r + 1] - w.ring_elevation[r] <= 2.5 * b;
-        const bool down = r > 0 && w.ring_elevation[r] - w.ring_elevation[r - 1] <= 2.5 * b;
-        for (int k = w.ring_start[r]; k < w.ring_start[r + 1]; ++k) {
-          const auto& [az, i] = w.by_ring[k];
-          if (!w.inside[i]) continue;  // only points inside the image get a footprint
-          if (up) w.neighbours[i].up = nearest(r + 1, az);
-          if (down) w.neighbours[i].down = nearest(r - 1, az);
-        }
+        if (r + 1 < num_rings && w.ring_elevation[r + 1] - w.ring_elevation[r] <= 2.5 * b)
+          link(r, r + 1, true);
+        if (r > 0 && w.ring_elevation[r] - w.ring_elevation[r - 1] <= 2.5 * b)
+          link(r, r - 1, false);
       }
     });
   } else {
@@ -355,7 +423,7 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
         return d > jump ? kFarther : (d < -jump ? kNearer : kSame);
       };
       // Scan tangents at p and the perpendicular footprint of one step.
-      const double rho = std::hypot(p.x(), p.y());
+      const double rho = std::sqrt(p.x() * p.x() + p.y() * p.y());
       Eigen::Vector3d e_az = Eigen::Vector3d::UnitY(), e_el = Eigen::Vector3d::UnitX();
       if (rho > 1e-9 * r) {
         e_az = Eigen::Vector3d(-p.y() / rho, p.x() / rho, 0.0);
@@ -430,54 +498,93 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
       Splat& s = w.splats[q];
       s.u = static_cast<float>(c.x());
       s.v = static_cast<float>(c.y());
-      s.i00 = static_cast<float>(je.y() / det);
-      s.i01 = static_cast<float>(-je.x() / det);
-      s.i10 = static_cast<float>(-ja.y() / det);
-      s.i11 = static_cast<float>(ja.x() / det);
-      s.s_prev = static_cast<float>(sa_prev);
-      s.s_next = static_cast<float>(sa_next);
-      s.t_prev = static_cast<float>(te_prev);
-      s.t_next = static_cast<float>(te_next);
+      // Footprint coordinates (f_az, f_el) = [ja je]^-1 (dx, dy).
+      const double i00 = je.y() / det, i01 = -je.x() / det;
+      const double i10 = -ja.y() / det, i11 = ja.x() / det;
+      double dy_lo = -std::numeric_limits<double>::infinity(), dy_hi = -dy_lo;
+      SetBounds(i00, i01, -sa_prev, sa_next, &s.lo[0], &s.hi[0], &s.slope[0], &dy_lo, &dy_hi);
+      SetBounds(i10, i11, -te_prev, te_next, &s.lo[1], &s.hi[1], &s.slope[1], &dy_lo, &dy_hi);
       double x_lo = c.x() - r_min, x_hi = c.x() + r_min, y_lo = c.y() - r_min, y_hi = c.y() + r_min;
+      double py_lo = std::numeric_limits<double>::infinity(), py_hi = -py_lo;
       for (double sa : {-sa_prev, sa_next}) {
         for (double te : {-te_prev, te_next}) {
           const Eigen::Vector2d corner = c + sa * ja + te * je;
           x_lo = std::min(x_lo, corner.x());
           x_hi = std::max(x_hi, corner.x());
-          y_lo = std::min(y_lo, corner.y());
-          y_hi = std::max(y_hi, corner.y());
+          py_lo = std::min(py_lo, corner.y());
+          py_hi = std::max(py_hi, corner.y());
         }
       }
+      py_lo = std::max(py_lo, c.y() + dy_lo);
+      py_hi = std::min(py_hi, c.y() + dy_hi);
+      y_lo = std::min(y_lo, py_lo);
+      y_hi = std::max(y_hi, py_hi);
       s.x0 = std::max(0, static_cast<int>(std::ceil(x_lo)));
       s.x1 = std::min(width - 1, static_cast<int>(std::floor(x_hi)));
       s.y0 = std::max(0, static_cast<int>(std::ceil(y_lo)));
       s.y1 = std::min(height - 1, static_cast<int>(std::floor(y_hi)));
+      // The distance from the point to the side f = limit is
+      // |limit| / |grad f|; the disc matters when one is below r_min.
+      const double g0 = std::hypot(i00, i01), g1 = std::hypot(i10, i11);
+      s.disc = std::min({sa_prev / g0, sa_next / g0, te_prev / g1, te_next / g1}) < r_min ||
+               !(dy_lo <= -r_min && dy_hi >= r_min);
+      s.py0 = py_lo <= py_hi ? static_cast<int>(std::ceil(py_lo)) : 1;
+      s.py1 = py_lo <= py_hi ? static_cast<int>(std::floor(py_hi)) : 0;
       s.range = out.range[i];
     }
   });
   for (char is_boundary : boundary) out.boundary_points += is_boundary;
 
-  // 4. Depth buffer: each thread owns a band of rows and draws the part of
-  // every footprint that falls in it.
+  // 4. Depth buffer: the rows are split in bands, each footprint is listed
+  // in the bands it overlaps, and each thread draws whole bands. On row y
+  // the parallelogram's pixels are an interval of x (each footprint
+  // coordinate is linear in x), the disc's another.
+  const int bands = std::max(1, std::min(height, 8 * cv::getNumThreads()));
+  auto band_of = [&](int y) {
+    return static_cast<int>(static_cast<long long>(y) * bands / height);
+  };
+  w.band_start.assign(bands + 1, 0);
+  for (const Splat& s : w.splats) {
+    if (s.x1 < s.x0 || s.y1 < s.y0) continue;
+    for (int band = band_of(s.y0); band <= band_of(s.y1); ++band) ++w.band_start[band + 1];
+  }
+  for (int band = 0; band < bands; ++band) w.band_start[band + 1] += w.band_start[band];
+  w.band_splats.resize(w.band_start[bands]);
+  {
+    std::vector<int> fill(w.band_start.begin(), w.band_start.end() - 1);
+    for (int q = 0; q < num_inside; ++q) {
+      const Splat& s = w.splats[q];
+      if (s.x1 < s.x0 || s.y1 < s.y0) continue;
+      for (int band = band_of(s.y0); band <= band_of(s.y1); ++band) w.band_splats[fill[band]++] = q;
+    }
+  }
   const float r_min2 = static_cast<float>(r_min * r_min);
-  const int bands = std::max(1, std::min(height, 4 * cv::getNumThreads()));
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& band_range) {
     for (int band = band_range.start; band < band_range.end; ++band) {
-      const int row0 = band * height / bands, row1 = (band + 1) * height / bands;
-      for (const Splat& s : w.splats) {
-        if (s.y1 < row0 || s.y0 >= row1 || s.x1 < s.x0) continue;
+      // First row of band k: the smallest y with band_of(y) == k.
+      const int row0 =
+          static_cast<int>((static_cast<long long>(band) * height + bands - 1) / bands);
+      const int row1 =
+          static_cast<int>((static_cast<long long>(band + 1) * height + bands - 1) / bands);
+      for (int k = w.band_start[band]; k < w.band_start[band + 1]; ++k) {
+        const Splat& s = w.splats[w.band_splats[k]];
         const int y_end = std::min(s.y1, row1 - 1);
         for (int y = std::max(s.y0, row0); y <= y_end; ++y) {
           float* row = out.depth.ptr<float>(y);
           const float dy = static_cast<float>(y) - s.v;
-          for (int x = s.x0; x <= s.x1; ++x) {
-            const float dx = static_cast<float>(x) - s.u;
-            const float fa = s.i00 * dx + s.i01 * dy;
-            const float fb = s.i10 * dx + s.i11 * dy;
-            const bool in =
-                (fa >= -s.s_prev && fa <= s.s_next && fb >= -s.t_prev && fb <= s.t_next) ||
-                dx * dx + dy * dy <= r_min2;
-            if (in && s.range < row[x]) row[x] = s.range;
+          auto draw = [&](float from, float to) {
+            const int x0 = std::max(s.x0, CeilToInt(s.u + from));
+            const int x1 = std::min(s.x1, FloorToInt(s.u + to));
+            for (int x = x0; x <= x1; ++x) row[x] = std::min(row[x], s.range);
+          };
+          if (y >= s.py0 && y <= s.py1) {
+            const float lo = std::max(s.lo[0] + s.slope[0] * dy, s.lo[1] + s.slope[1] * dy);
+            const float hi = std::min(s.hi[0] + s.slope[0] * dy, s.hi[1] + s.slope[1] * dy);
+            if (lo <= hi) draw(lo, hi);
+          }
+          if (s.disc && dy * dy <= r_min2) {
+            const float half = std::sqrt(r_min2 - dy * dy);
+            draw(-half, half);
           }
         }
       }
@@ -486,17 +593,19 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
 
   // 5. Visibility test and colour.
   const double tol_m = options.depth_tolerance_m, tol_rel = options.depth_tolerance_relative;
-  for (int q = 0; q < num_inside; ++q) {
-    const Splat& s = w.splats[q];
-    const int i = w.in_image[q];
-    const int x = std::clamp(static_cast<int>(std::lround(s.u)), 0, width - 1);
-    const int y = std::clamp(static_cast<int>(std::lround(s.v)), 0, height - 1);
-    const double buffer = out.depth(y, x);
-    if (!(s.range <= buffer + std::max(tol_m, tol_rel * buffer))) continue;
-    out.visible[i] = 1;
-    ++out.num_visible;
-    if (!image_bgr.empty()) out.rgb[i] = BilinearRgb(image_bgr, s.u, s.v);
-  }
+  cv::parallel_for_(cv::Range(0, num_inside), [&](const cv::Range& range) {
+    for (int q = range.start; q < range.end; ++q) {
+      const Splat& s = w.splats[q];
+      const int i = w.in_image[q];
+      const int x = std::clamp(static_cast<int>(std::lround(s.u)), 0, width - 1);
+      const int y = std::clamp(static_cast<int>(std::lround(s.v)), 0, height - 1);
+      const double buffer = out.depth(y, x);
+      if (!(s.range <= buffer + std::max(tol_m, tol_rel * buffer))) continue;
+      out.visible[i] = 1;
+      if (!image_bgr.empty()) out.rgb[i] = BilinearRgb(image_bgr, s.u, s.v);
+    }
+  });
+  for (int i : w.in_image) out.num_visible += out.visible[i];
   return out;
 }
 
@@ -510,22 +619,18 @@ FusedCloud FuseCloud(const Camera& camera, const Rigid3d& cam_from_lidar,
 
 cv::Vec3b BilinearRgb(const cv::Mat3b& image_bgr, double u, double v) {
   const int w = image_bgr.cols, h = image_bgr.rows;
-  const double fu = std::floor(u), fv = std::floor(v);
-  const double au = u - fu, av = v - fv;
-  const int x0 = std::clamp(static_cast<int>(fu), 0, w - 1);
-  const int x1 = std::clamp(static_cast<int>(fu) + 1, 0, w - 1);
-  const int y0 = std::clamp(static_cast<int>(fv), 0, h - 1);
-  const int y1 = std::clamp(static_cast<int>(fv) + 1, 0, h - 1);
-  const cv::Vec3b& c00 = image_bgr(y0, x0);
-  const cv::Vec3b& c01 = image_bgr(y0, x1);
-  const cv::Vec3b& c10 = image_bgr(y1, x0);
-  const cv::Vec3b& c11 = image_bgr(y1, x1);
+  const int fu = static_cast<int>(std::floor(u)), fv = static_cast<int>(std::floor(v));
+  const float au = static_cast<float>(u - fu), av = static_cast<float>(v - fv);
+  const int x0 = std::clamp(fu, 0, w - 1), x1 = std::clamp(fu + 1, 0, w - 1);
+  const uchar* row0 = image_bgr.ptr<uchar>(std::clamp(fv, 0, h - 1));
+  const uchar* row1 = image_bgr.ptr<uchar>(std::clamp(fv + 1, 0, h - 1));
+  const float w00 = (1.0f - au) * (1.0f - av), w01 = au * (1.0f - av);
+  const float w10 = (1.0f - au) * av, w11 = au * av;
   cv::Vec3b rgb;
   for (int c = 0; c < 3; ++c) {
-    const double top = (1.0 - au) * c00[c] + au * c01[c];
-    const double bottom = (1.0 - au) * c10[c] + au * c11[c];
-    const double value = (1.0 - av) * top + av * bottom;
-    rgb[2 - c] = static_cast<uchar>(std::clamp(std::lround(value), 0L, 255L));
+    const float value = w00 * row0[3 * x0 + c] + w01 * row0[3 * x1 + c] + w10 * row1[3 * x0 + c] +
+                        w11 * row1[3 * x1 + c];
+    rgb[2 - c] = static_cast<uchar>(std::min(255.0f, value + 0.5f));  // value >= 0
   }
   return rgb;
 }

@@ -52,8 +52,7 @@ void CheckPngHeader(const std::string& path) {
   const std::streamsize got = in.gcount();
   static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (got < 8 || std::memcmp(head, kSignature, 8) != 0) {
-    throw Error("mask '" + path + "' is not a PNG file; masks are PNG images (nonzero = " +
-                "inside), see SPEC 7");
+    throw Error("mask '" + path + "' is not a PNG file; masks are PNG images (nonzero = inside)");
   }
   if (got < 26 || std::memcmp(head + 12, "IHDR", 4) != 0) {
     throw Error("mask '" + path + "' is a truncated or corrupt PNG (no IHDR chunk); export " +
@@ -64,8 +63,8 @@ void CheckPngHeader(const std::string& path) {
       width * height > kMaxMaskPixels) {
     std::ostringstream s;
     s << "mask '" << path << "' claims " << width << "x" << height
-      << " pixels, beyond the limit of " << kMaxMaskSide << " pixels a side and "
-      << kMaxMaskPixels << " pixels in all; the file is corrupt or not a camera mask";
+      << " pixels, beyond the limit of " << kMaxMaskSide << " pixels a side and " << kMaxMaskPixels
+      << " pixels in all; the file is corrupt or not a camera mask";
     throw Error(s.str());
   }
   // Deflate packs at most 1032 bytes into one: a file too small to hold the

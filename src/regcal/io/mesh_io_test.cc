@@ -198,7 +198,8 @@ TEST(MeshIo, NanOrFractionalFaceIndexIsRefused) {
   for (const char* index : {"nan", "1.5", "-0.5", "inf"}) {
     WriteFile(path, std::string(kAsciiHeader) +
                         "element face 1\nproperty list uchar float vertex_indices\nend_header\n"
-                        "0 0 1\n1 0 1\n1 1 1\n0 1 1\n3 0 " + index + " 2\n");
+                        "0 0 1\n1 0 1\n1 1 1\n0 1 1\n3 0 " +
+                        index + " 2\n");
     const std::string message = ErrorMessage([&]() { ReadPlyMesh(path); });
     EXPECT_CONTAINS(message, path);
     EXPECT_CONTAINS(message, "face 0 refers to vertex");

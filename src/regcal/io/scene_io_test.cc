@@ -213,10 +213,10 @@ TEST(SceneIo, ReadsTheRealAcfrScene) {
 TEST(SceneIo, NonFiniteInitialPoseIsRefused) {
   TempDir dir;
   for (const char* bad : {".nan", ".inf", "-.inf"}) {
-    const std::string message = SceneError(
-        dir, std::string("camera: c.json\ninitial_cam_from_lidar: [[1, 0, 0, ") + bad +
-                 "], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]\nframes:\n"
-                 "  - regions: [{name: r, mask: m.png, lidar: x.ply}]\n");
+    const std::string message =
+        SceneError(dir, std::string("camera: c.json\ninitial_cam_from_lidar: [[1, 0, 0, ") + bad +
+                            "], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]\nframes:\n"
+                            "  - regions: [{name: r, mask: m.png, lidar: x.ply}]\n");
     EXPECT_CONTAINS(message, "scene.yaml:2");
     EXPECT_CONTAINS(message, "initial_cam_from_lidar");
     EXPECT_CONTAINS(message, "non-finite");

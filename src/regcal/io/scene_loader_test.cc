@@ -271,8 +271,9 @@ TEST(SceneLoader, RealAcfrScene) {
 TEST_F(SceneLoaderTest, ThousandFramesOfMissingFilesFailOnTheFirst) {
   // Frame 1 is complete; frames 2..1000 name clouds and masks that do not
   // exist. The first missing one is named before any cloud or mask is read.
-  std::string yaml = "camera: camera.json\nframes:\n  - cloud: cloud.ply\n    regions: [{name: "
-                     "wall, mask: masks/wall.png, lidar_label: 3}]\n";
+  std::string yaml =
+      "camera: camera.json\nframes:\n  - cloud: cloud.ply\n    regions: [{name: "
+      "wall, mask: masks/wall.png, lidar_label: 3}]\n";
   for (int f = 2; f <= 1000; ++f) {
     yaml += "  - cloud: gone/cloud" + std::to_string(f) + ".pcd\n    regions: [{name: wall, " +
             "mask: gone/mask" + std::to_string(f) + ".png, lidar_label: 3}]\n";

@@ -7,12 +7,11 @@
 // output left byte for byte as it was. Also: no input is ever overwritten, and
 // an interrupted run leaves no temporary or partial file.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
@@ -21,13 +20,12 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "regcal/core/rigid3.h"
 #include "regcal/io/calibration_io.h"
@@ -46,9 +44,9 @@ using test::TempDir;
 using test::WriteFile;
 
 struct RunResult {
-  bool exited = false;   // ended by exit(), not by a signal
-  int exit_code = -1;    // when exited
-  int signal = 0;        // when killed by a signal
+  bool exited = false;  // ended by exit(), not by a signal
+  int exit_code = -1;   // when exited
+  int signal = 0;       // when killed by a signal
   std::string out, err;
   // The "regcal: error:" lines of stderr.
   std::vector<std::string> ErrorLines() const {
@@ -98,7 +96,7 @@ class CliRobustness : public ::testing::Test {
   // `regcal synth` with small, fast settings plus `extra`, into `dir`.
   void Synth(const std::string& dir, const std::vector<std::string>& extra = {}) {
     std::vector<std::string> args = {"synth", "--width", "320", "--height", "240", "--regions",
-                                     "2", "--seed", "5", "-o", dir};
+                                     "2",     "--seed",  "5",   "-o",       dir};
     args.insert(args.end(), extra.begin(), extra.end());
     const RunResult r = Run(args);
     ASSERT_TRUE(r.exited && r.exit_code == 0) << r.err;
@@ -141,9 +139,9 @@ class CliRobustness : public ::testing::Test {
 
   // Moves every vertex v of the mesh to f(v), f given the camera centre in
   // lidar coordinates (from the scene's initial pose, as the solver starts).
-  void MoveMesh(const std::string& mesh_path, const std::string& initial_json,
-                const std::function<Eigen::Vector3d(const Eigen::Vector3d&,
-                                                    const Eigen::Vector3d&)>& f) {
+  void MoveMesh(
+      const std::string& mesh_path, const std::string& initial_json,
+      const std::function<Eigen::Vector3d(const Eigen::Vector3d&, const Eigen::Vector3d&)>& f) {
     TriangleMesh mesh = ReadPlyMesh(mesh_path);
     const Eigen::Vector3d centre = ReadCamFromLidar(initial_json).TargetOriginInSource();
     for (Eigen::Vector3d& v : mesh.vertices) v = f(v, centre);
@@ -326,8 +324,8 @@ TEST_F(CliRobustness, CalibrateIntoTheSceneFolderChangesNoInput) {
 TEST_F(CliRobustness, SynthOverItsOwnCameraFileIsRefused) {
   Synth(scene_.path().string());
   const std::map<std::string, std::string> before = Snapshot(scene_.path());
-  const RunResult r = Run({"synth", "--camera", scene_ / "camera.json", "--regions", "2",
-                           "--seed", "9", "-o", scene_.path().string()});
+  const RunResult r = Run({"synth", "--camera", scene_ / "camera.json", "--regions", "2", "--seed",
+                           "9", "-o", scene_.path().string()});
   EXPECT_TRUE(r.exited);
   EXPECT_EQ(r.exit_code, 1) << r.err;
   ASSERT_EQ(r.ErrorLines().size(), 1u) << r.err;
@@ -342,13 +340,23 @@ TEST_F(CliRobustness, SynthOverItsOwnCameraFileIsRefused) {
 // same bytes): whatever the moment, no temporary remains and every file is the
 // complete previous (= new) version, never a partial one.
 TEST_F(CliRobustness, InterruptLeavesNoPartialFile) {
-  const std::vector<std::string> big = {"--lidar", "scan", "--rings", "128", "--azimuth-step",
-                                        "0.1", "--min-radius", "15", "--max-radius", "25"};
+  const std::vector<std::string> big = {"--lidar",        "scan", "--rings",      "128",
+                                        "--azimuth-step", "0.1",  "--min-radius", "15",
+                                        "--max-radius",   "25"};
   Synth(scene_.path().string(), big);
   const std::map<std::string, std::string> reference = Snapshot(scene_.path());
   ASSERT_GT(reference.at("cloud.ply").size(), 1000000u) << "the job must write a big file";
-  std::vector<std::string> args = {"synth", "--width", "320", "--height", "240", "--regions", "2",
-                                   "--seed", "5", "-o", scene_.path().string()};
+  std::vector<std::string> args = {"synth",
+                                   "--width",
+                                   "320",
+                                   "--height",
+                                   "240",
+                                   "--regions",
+                                   "2",
+                                   "--seed",
+                                   "5",
+                                   "-o",
+                                   scene_.path().string()};
   args.insert(args.end(), big.begin(), big.end());
 
   // How long one run takes, to spread the signals over it.
