@@ -391,8 +391,18 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
         cov_normalised(3 + j, i) = ot[3 * i + j];
         cov_normalised(3 + i, 3 + j) = tt[3 * i + j];
       }
-    const int m = crs.num_rows;
-    const double sigma2 = m > 6 ? 2.0 * cost / (m - 6) : 0.0;
+    // The 16 (or 17) residuals of one region are moments of one outline, so
+    // their errors are strongly correlated: counted as independent they
+    // overstate the information ~4x and understate the residual variance.
+    // We count kEffectivePerRegion independent residuals per region (about
+    // the region's area, centroid and elongation), i.e.
+    //   Sigma = (m / m_eff) * (2 cost / (m_eff - 6)) * (J^T J)^-1,
+    // m_eff = kEffectivePerRegion * regions (at least 7). On synthetic scans
+    // this brings the median |error| / sigma to about 0.7, as for a Gaussian.
+    constexpr double kEffectivePerRegion = 4.0;
+    const double m = crs.num_rows;
+    const double m_eff = std::max(7.0, kEffectivePerRegion * regions.size());
+    const double sigma2 = (m / m_eff) * 2.0 * cost / (m_eff - 6.0);
     cov_normalised *= sigma2;
   } else {
     report.warnings.push_back("the covariance could not be computed (rank-deficient Jacobian)");

@@ -163,6 +163,38 @@ TEST(PerspectiveSolve, ReportsDeltaAndUncertainty) {
   EXPECT_LT(rot_err, 10 * rot_sigma + 1e-3);
 }
 
+// Honest uncertainty: over many scenes the per-axis |error| / sigma has a
+// median near 0.67 (that of a Gaussian). Seeds 101-124 (the factor for the
+// correlated residuals was chosen on seeds 1-30).
+TEST(PerspectiveSolve, ReportedUncertaintyMatchesTheActualErrors) {
+  for (const bool scan : {true, false}) {
+    SynthOptions o = scan ? ScanScene() : ExactMeshScene("pinhole");
+    if (!scan) o.mask_noise.flip_percent = 1.0;
+    std::vector<double> z;
+    SolveOptions solve;
+    solve.compute_delta = false;
+    for (int seed = 101; seed <= 124; ++seed) {
+      o.seed = seed;
+      const SynthScene scene = GenerateSynthScene(o);
+      const auto frames = FramesFromSynthScene(scene, {});
+      const CalibrationReport r = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
+      const Eigen::AngleAxisd d(r.cam_from_lidar.RotationMatrix() *
+                                scene.cam_from_lidar.RotationMatrix().transpose());
+      const Eigen::Vector3d w = RadToDeg(d.angle()) * d.axis();
+      const Eigen::Vector3d dt = r.cam_from_lidar.translation - scene.cam_from_lidar.translation;
+      for (int i = 0; i < 3; ++i) {
+        z.push_back(std::abs(w[i]) / r.std_rotation_deg[i]);
+        z.push_back(std::abs(dt[i]) / r.std_translation_m[i]);
+      }
+    }
+    const Errors e;
+    const double median = e.Median(z);
+    std::cout << (scan ? "scan" : "noisy masks") << ": median |error| / sigma " << median << "\n";
+    EXPECT_GT(median, 0.3) << (scan ? "scan" : "noisy masks");
+    EXPECT_LT(median, 1.3) << (scan ? "scan" : "noisy masks");
+  }
+}
+
 TEST(PerspectiveSolve, NoConvergenceIsAnError) {
   const SynthScene scene = GenerateSynthScene(ExactMeshScene("pinhole"));
   const auto frames = FramesFromSynthScene(scene, {});
