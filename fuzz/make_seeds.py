@@ -2,13 +2,14 @@
 # Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 """Writes the seed corpora under fuzz/corpus/<target>/: small valid files of
 every format and encoding the readers accept (plus a few near misses), by hand
-and, when given a `regcal synth` output folder, copied from it.
+and, when given a `regcal synth` output folder, copied from it. The
+regress_* files next to them are inputs that once made a fuzzer fail (kept as
+regression seeds; this script leaves them alone).
 
     fuzz/make_seeds.py [SYNTH_MESH_SCENE_DIR]
 """
 import json
 import os
-import shutil
 import struct
 import sys
 import zlib
@@ -204,8 +205,7 @@ def mask_seeds(synth):
 
 def main():
     synth = sys.argv[1] if len(sys.argv) > 1 else None
-    if os.path.isdir(ROOT):
-        shutil.rmtree(ROOT)
+    # Files named regress_* are inputs the fuzzers once failed on: kept.
     pcd_seeds()
     ply_cloud_seeds()
     ply_mesh_seeds(synth)

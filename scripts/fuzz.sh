@@ -7,6 +7,7 @@
 #   scripts/fuzz.sh [SECONDS] [TARGET...]      e.g. scripts/fuzz.sh 60 pcd mask
 #   REGCAL_FUZZ_RUNS=N scripts/fuzz.sh          N inputs per target instead of a
 #                                               time (the smoke run of test.sh)
+#   REGCAL_FUZZ_NO_BUILD=1                      use the fuzzers as built
 #
 # Prints the executions and the time of each target; a crash, leak, sanitizer
 # report, timeout or out-of-memory leaves its input under
@@ -26,11 +27,15 @@ if ! command -v clang++-14 > /dev/null; then
   echo "fuzz.sh: clang++-14 is missing; run scripts/install_deps.sh" >&2
   exit 2
 fi
-if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
-  cmake --preset fuzz > /dev/null
+if [ -z "${REGCAL_FUZZ_NO_BUILD:-}" ]; then
+  if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
+    cmake --preset fuzz > /dev/null
+  fi
+  cmake --build --preset fuzz -j "$JOBS" > /dev/null
 fi
-cmake --build --preset fuzz -j "$JOBS" > /dev/null
 
+# The targets write each input to a file: keep those in memory when possible.
+if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 failed=0

@@ -7,6 +7,7 @@ PACKAGES=(
   libeigen3-dev libceres-dev libopencv-dev libpcl-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-14 libclang-rt-14-dev
 )
 PACKAGES+=("$@")
 missing=()

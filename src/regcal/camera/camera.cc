@@ -224,7 +224,7 @@ void OcamModel::ComputeValidField(int width, int height, std::vector<double>* pa
       r_corner = std::max(r_corner, std::sqrt(xp * xp + yp * yp));
     }
   }
-  if (!std::isfinite(r_corner) || r_corner > 1e7) return;
+  if (!std::isfinite(r_corner) || r_corner > 1e5) return;
   // phi(r) = atan2(r, -pol(r)) increases while r pol'(r) - pol(r) > 0
   // (positive at r = 0 since a0 < 0).
   const auto slope = [&](double r) {

@@ -191,7 +191,15 @@ Rigid3d ReadCamFromLidar(const std::string& path) {
   Json doc;
   try {
     doc = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::out_of_range& e) {
+    // nlohmann refuses 1e400 and the like this way (found by the robustness
+    // tests: it escaped as a non-regcal exception, without the file name).
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    throw Error("calibration file '" + path + "' holds a number that no double can hold (" + what +
+                "); give its real value");
+  } catch (const Json::exception& e) {
     std::string what = e.what();
     const size_t bracket = what.find("] ");
     if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {

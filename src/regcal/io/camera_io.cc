@@ -342,6 +342,7 @@ Camera ReadOcamJson(const Json& doc, const std::string& path) {
       doc, "center", 2, 2, path, "2 (OCamCalib's xc yc: the centre's row, then column)");
   const std::vector<double> affine =
       RequireNumberArray(doc, "affine", 3, 3, path, "3 (c d e of the affine matrix [c d; e 1])");
+  CheckOcamAffine(affine[0], affine[1], affine[2], "camera file '" + path + "'");
   return Camera::Ocam(width, height, poly, inverse_poly, center[0], center[1], affine[0], affine[1],
                       affine[2]);
 }
@@ -350,7 +351,15 @@ Camera ReadCameraJson(const std::string& text, const std::string& path) {
   Json doc;
   try {
     doc = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::out_of_range& e) {
+    // nlohmann refuses 1e400 and the like this way (found by the robustness
+    // tests: it escaped as a non-regcal exception, without the file name).
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    throw Error("camera file '" + path + "' holds a number that no double can hold (" + what +
+                "); give its real value");
+  } catch (const Json::exception& e) {
     std::string what = e.what();
     const size_t bracket = what.find("] ");
     if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {

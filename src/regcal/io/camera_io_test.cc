@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "regcal/io/calibration_io.h"
 #include "regcal/io/io_test_util.h"
 
 namespace regcal {
@@ -256,24 +257,31 @@ TEST(CameraIo, CalibAnythingNonRigidReferenceIsRefused) {
 
 TEST(CameraIo, NonFiniteIntrinsicsAreRefused) {
   TempDir dir;
-  // JSON has no NaN: 1e400 (overflows to infinity) is how one gets there.
+  // JSON has no NaN or infinity: 1e400 (beyond a double) is how one gets
+  // there, and the parser refuses it; regcal names the file.
   WriteFile(dir / "c.json", R"({"model": "pinhole", "width": 640, "height": 480, "fx": 1e400,
                               "fy": 500, "cx": 320, "cy": 240})");
   std::string message = ErrorMessage([&]() { ReadCamera(dir / "c.json"); });
-  EXPECT_CONTAINS(message, dir / "c.json");
-  EXPECT_CONTAINS(message, "'fx' is not a finite number");
+  EXPECT_CONTAINS(message, "camera file '" + (dir / "c.json") + "'");
+  EXPECT_CONTAINS(message, "holds a number that no double can hold");
+  EXPECT_CONTAINS(message, "1e400");
   WriteFile(dir / "c.json", R"({"model": "pinhole", "width": 640, "height": 480, "fx": 500,
                               "fy": 500, "cx": 320, "cy": 240, "distortion": [0, -1e999, 0, 0]})");
-  message = ErrorMessage([&]() { ReadCamera(dir / "c.json"); });
-  EXPECT_CONTAINS(message, "'distortion' holds a non-finite number");
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadCamera(dir / "c.json"); }), "-1e999");
   WriteFile(dir / "c.json", R"({"model": "pinhole", "width": 640, "height": 480, "fx": NaN,
                               "fy": 500, "cx": 320, "cy": 240})");
   message = ErrorMessage([&]() { ReadCamera(dir / "c.json"); });
   EXPECT_CONTAINS(message, dir / "c.json");
-  EXPECT_CONTAINS(message, "JSON");
+  EXPECT_CONTAINS(message, "not valid JSON");
   WriteFile(dir / "calib.txt", "K: nan 0 2 0 1 3 0 0 1\n");
   EXPECT_CONTAINS(ErrorMessage([&]() { ReadCamera(dir / "calib.txt", 10, 10); }),
                   "'nan' in K: is not a finite number");
+  // The same for a calibration file's cam_from_lidar.
+  WriteFile(dir / "cal.json", R"({"cam_from_lidar": [[1, 0, 0, 1e400], [0, 1, 0, 0],
+                                  [0, 0, 1, 0], [0, 0, 0, 1]]})");
+  message = ErrorMessage([&]() { ReadCamFromLidar(dir / "cal.json"); });
+  EXPECT_CONTAINS(message, "calibration file '" + (dir / "cal.json") + "'");
+  EXPECT_CONTAINS(message, "no double can hold");
 }
 
 }  // namespace

@@ -268,6 +268,31 @@ void CheckPcdBody(const std::string& path, const PcdHeader& h) {
   if (h.points > std::numeric_limits<uint32_t>::max()) {
     CheckBodySize(path, "PCD", std::numeric_limits<long double>::max(), available, h.points, 1);
   }
+  if (h.data != "ascii") {
+    // PCL's header parser does not stop at DATA: it goes on reading lines
+    // while they are empty, comments or header keys, so a binary body that
+    // starts like "COLUMNS ..." is taken as header and PCL allocates from it
+    // (found by fuzz_pcd: allocation-size-too-big in pcl::PCDReader::read).
+    std::ifstream body(path, std::ios::binary);
+    body.seekg(static_cast<std::streamoff>(h.data_offset));
+    std::string line;
+    for (int lines = 0; lines < 64 && std::getline(body, line); ++lines) {
+      std::istringstream tokens(line);
+      std::string key;
+      tokens >> key;
+      if (key.empty() || key[0] == '#') continue;
+      // PCL compares the first characters of the line's first token.
+      for (const char* k : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH",
+                            "HEIGHT", "VIEWPOINT", "POINTS", "DATA"}) {
+        if (key.compare(0, std::strlen(k), k) == 0) {
+          throw Error("PCD file '" + path + "': its " + h.data +
+                      " data starts with a header line ('" + k +
+                      "'); the file is corrupt, re-export it");
+        }
+      }
+      break;
+    }
+  }
   if (h.data == "binary") {
     CheckBodySize(path, "PCD", needed, available, h.points, 2.0);
     return;

@@ -425,5 +425,27 @@ TEST(CloudIo, RepeatedPcdHeaderLineIsRefused) {
   EXPECT_EQ(ReadPointCloud(path).size(), 1u);
 }
 
+// Found by fuzz_pcd (allocation-size-too-big inside pcl::PCDReader::read):
+// PCL reads header lines past DATA, so a binary body starting like a header
+// line re-defined the fields. Refused before PCL sees the file.
+TEST(CloudIo, BinaryBodyStartingWithAHeaderLineIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "body.pcd";
+  const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA binary\n";
+  std::string body = "COLUMNS a\n";
+  body.resize(24, '\0');
+  WriteFile(path, head + body);
+  std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "binary data starts with a header line ('COLUMNS')");
+  body = "\n# x\nFIELDS q\n";
+  body.resize(24, '\0');
+  WriteFile(path, head + body);
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "('FIELDS')");
+  // The control: ordinary float bytes read.
+  WriteFile(path, head + FloatBytes({1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(ReadPointCloud(path).size(), 2u);
+}
+
 }  // namespace
 }  // namespace regcal

@@ -135,6 +135,7 @@ Camera ParseOcamCalibResults(const std::string& text, const std::string& source)
   const double c = lines[3].values[0], d = lines[3].values[1], e = lines[3].values[2];
   const int height = static_cast<int>(lines[4].values[0]);
   const int width = static_cast<int>(lines[4].values[1]);
+  CheckOcamAffine(c, d, e, "OCamCalib file '" + source + "'");
   Camera camera;
   try {
     camera = Camera::Ocam(width, height, pol, invpol, xc, yc, c, d, e);
@@ -171,6 +172,17 @@ Camera ReadOcamCalibResults(const std::string& path) {
   }
   if (in.bad()) throw Error("OCamCalib file '" + path + "' could not be read");
   return ParseOcamCalibResults(text, path);
+}
+
+void CheckOcamAffine(double c, double d, double e, const std::string& source) {
+  const double det = c - d * e;
+  if (!(det >= 0.5 && det <= 2.0) || !(std::abs(d) <= 1.0 && std::abs(e) <= 1.0)) {
+    std::ostringstream s;
+    s << source << ": the affine parameters c d e = " << c << " " << d << " " << e
+      << " are far from the identity (c - d e = " << det << ", expected near 1, and |d|, |e| "
+      << "<= 1); check the file";
+    throw Error(s.str());
+  }
 }
 
 }  // namespace regcal

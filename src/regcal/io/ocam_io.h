@@ -30,4 +30,11 @@ Camera ParseOcamCalibResults(const std::string& text, const std::string& source)
 // stripped) exactly the five lines of numbers above with matching counts.
 bool LooksLikeOcamCalibResults(const std::string& text);
 
+// Refuses (regcal::Error naming `source`) affine parameters far from the
+// identity: OCamCalib's c d e describe a small stretch (c - d e near 1), and a
+// near-singular [c d; e 1] maps the image onto radii of millions of pixels,
+// which no calibration has and which makes the field-of-view search slow
+// (found by fuzz_ocam: c = 0.0003 took 0.5 s).
+void CheckOcamAffine(double c, double d, double e, const std::string& source);
+
 }  // namespace regcal

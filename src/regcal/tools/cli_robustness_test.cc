@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -241,10 +242,16 @@ TEST_F(CliRobustness, NonFiniteCoordinates) {
   ExpectRefused(scene, 1, {"nan.ply", "none of its 10 points has finite coordinates"});
   EditScene(scene, "nan.ply", "meshes/region0.ply");
 
-  TriangleMesh mesh = ReadPlyMesh(scene_ / "meshes/region1.ply");
-  mesh.vertices[0].x() = inf;
-  fs::remove(scene_ / "meshes/region1.ply");
-  WritePlyMesh(scene_ / "meshes/region1.ply", mesh);
+  // The writer refuses non-finite vertices, so patch the bytes: vertex 0's x
+  // (the first double of the binary body) becomes +infinity.
+  std::string mesh_bytes = ReadFile(scene_ / "meshes/region1.ply");
+  const size_t body = mesh_bytes.find("end_header\n");
+  ASSERT_NE(body, std::string::npos);
+  ASSERT_NE(mesh_bytes.find("binary_little_endian"), std::string::npos);
+  ASSERT_NE(mesh_bytes.find("property double x"), std::string::npos);
+  const double infinity = std::numeric_limits<double>::infinity();
+  std::memcpy(&mesh_bytes[body + 11], &infinity, sizeof(double));
+  WriteFile(scene_ / "meshes/region1.ply", mesh_bytes);
   ExpectRefused(scene, 1, {"meshes/region1.ply", "non-finite"});
 
   // In the initial pose: YAML's .nan.
