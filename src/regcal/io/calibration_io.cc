@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+
+#include "regcal/io/json_parse.h"
 #include <sstream>
 
 #include "regcal/core/error.h"
@@ -188,26 +190,7 @@ Rigid3d ReadCamFromLidar(const std::string& path) {
   if (first != std::string::npos && text[first] != '{' && IsCalibAnythingFile(path)) {
     return ReadCalibAnythingReference(path);
   }
-  Json doc;
-  try {
-    doc = Json::parse(text);
-  } catch (const Json::out_of_range& e) {
-    // nlohmann refuses 1e400 and the like this way (found by the robustness
-    // tests: it escaped as a non-regcal exception, without the file name).
-    std::string what = e.what();
-    const size_t bracket = what.find("] ");
-    if (bracket != std::string::npos) what = what.substr(bracket + 2);
-    throw Error("calibration file '" + path + "' holds a number that no double can hold (" + what +
-                "); give its real value");
-  } catch (const Json::exception& e) {
-    std::string what = e.what();
-    const size_t bracket = what.find("] ");
-    if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
-      what = what.substr(bracket + 2);
-    }
-    throw Error("calibration file '" + path + "' is not valid JSON (" + what + "); fix the " +
-                "syntax");
-  }
+  const Json doc = ParseJsonDocument(text, "calibration file '" + path + "'");
   if (!doc.is_object()) {
     throw Error("calibration file '" + path + "' must hold a JSON object with 'cam_from_lidar'");
   }

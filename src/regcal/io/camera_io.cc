@@ -9,6 +9,8 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+
+#include "regcal/io/json_parse.h"
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <vector>
@@ -348,25 +350,7 @@ Camera ReadOcamJson(const Json& doc, const std::string& path) {
 }
 
 Camera ReadCameraJson(const std::string& text, const std::string& path) {
-  Json doc;
-  try {
-    doc = Json::parse(text);
-  } catch (const Json::out_of_range& e) {
-    // nlohmann refuses 1e400 and the like this way (found by the robustness
-    // tests: it escaped as a non-regcal exception, without the file name).
-    std::string what = e.what();
-    const size_t bracket = what.find("] ");
-    if (bracket != std::string::npos) what = what.substr(bracket + 2);
-    throw Error("camera file '" + path + "' holds a number that no double can hold (" + what +
-                "); give its real value");
-  } catch (const Json::exception& e) {
-    std::string what = e.what();
-    const size_t bracket = what.find("] ");
-    if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
-      what = what.substr(bracket + 2);
-    }
-    throw Error("camera file '" + path + "' is not valid JSON (" + what + "); fix the syntax");
-  }
+  const Json doc = ParseJsonDocument(text, "camera file '" + path + "'");
   if (!doc.is_object()) {
     throw Error("camera file '" + path + "' must hold a JSON object {\"model\": ..., ...}");
   }
