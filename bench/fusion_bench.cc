@@ -121,6 +121,24 @@ BENCHMARK(BM_Fuse100kPointsInView)
     ->Repetitions(10)
     ->ReportAggregatesOnly(true);
 
+// As above with fresh buffers every call (FuseCloud, a one-shot `regcal
+// fuse`): adds the cost of touching ~30 MB of new memory, which depends on
+// the machine (page faults are slow in some virtual machines).
+void BM_Fuse100kPointsInViewFreshBuffers(benchmark::State& state) {
+  static const BenchCloud cloud = Scan(160, -16.0, 14.0, 640, -25.6, 25.6);
+  static const BenchSetup setup;
+  for (auto _ : state) {
+    const FusedCloud fused = FuseCloud(setup.camera, setup.cam_from_lidar, cloud.points,
+                                       cloud.rings, setup.image, FuseOptions());
+    benchmark::DoNotOptimize(fused.rgb.data());
+  }
+}
+BENCHMARK(BM_Fuse100kPointsInViewFreshBuffers)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Repetitions(10)
+    ->ReportAggregatesOnly(true);
+
 // ~100k points of a 360-degree scan (64 rings, -24.9..+2 deg, 0.2 deg).
 void BM_Fuse100kPoints360Scan(benchmark::State& state) {
   static const BenchCloud cloud = Scan(64, -24.9, 2.0, 1800, -180.0, 180.0);

@@ -23,4 +23,9 @@ echo "   start:"
 echo "   result:"
 "$BIN" eval --truth "$OUT/synth_scene/truth.json" \
   --calibration "$OUT/synth_calibration/calibration.json" | tee "$OUT/synth_eval.json"
+echo "== 4. Colour the cloud from the image (occlusion-aware); the report"
+"$BIN" fuse --camera "$OUT/synth_scene/camera.json" --cloud "$OUT/synth_scene/cloud.ply" \
+  --image "$OUT/synth_scene/image.png" --calibration "$OUT/synth_calibration/calibration.json" \
+  --pcd -o "$OUT/synth_fused"
+echo "   report: $OUT/synth_calibration/report.html (regions.png, overlay.png beside it)"
 echo "== Results are under $OUT/"

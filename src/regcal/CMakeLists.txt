@@ -39,6 +39,7 @@ if(REGCAL_BUILD_TESTS)
         REGCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
         REGCAL_CLI="$<TARGET_FILE:regcal_cli>")
       set_target_properties(${module}_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+      add_dependencies(${module}_test regcal_cli)
       gtest_discover_tests(${module}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
     endif()
   endforeach()

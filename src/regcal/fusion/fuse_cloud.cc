@@ -25,7 +25,7 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 // the parallelogram's pixels x - u in
 //   [max(lo[0] + slope[0] dy, lo[1] + slope[1] dy),
 //    min(hi[0] + slope[0] dy, hi[1] + slope[1] dy)],
-// one bound pair per footprint coordinate (see SetParallelogram).
+// one bound pair per footprint coordinate (see SetBounds).
 struct Splat {
   float u = 0.0f, v = 0.0f;
   float lo[2] = {0.0f, 0.0f}, hi[2] = {0.0f, 0.0f}, slope[2] = {0.0f, 0.0f};
@@ -112,6 +112,7 @@ struct CloudFuser::Workspace {
   std::vector<int> in_image;                 // points inside the image
   std::vector<Splat> splats;                 // of in_image, same order
   std::vector<int> band_start, band_splats;  // footprints per band of rows
+  std::vector<float> spacing;                // by point index, unstructured clouds only
   std::vector<double> scratch;
 };
 
@@ -153,7 +154,7 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
   out.range.assign(n, kNaN);
   out.num_in_image = out.num_visible = out.boundary_points = 0;
   out.scan = ScanPattern();
-  out.isotropic_step = 0.0;
+  out.spacing_m = 0.0;
   out.depth.create(height, width);
   out.depth.setTo(kInf);
   if (n == 0) return out;
@@ -396,13 +397,34 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
       }
     });
   } else {
-    std::vector<Eigen::Vector3d> sample;
-    for (int i : w.candidates) sample.push_back(points[i]);
-    out.isotropic_step = 1.5 * MedianNeighbourAngle(sample);
+    // No scan structure: per point the distance to its 4th nearest
+    // neighbour among the candidates (3D k-d tree, PCL / FLANN).
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    cloud->reserve(m);
+    for (int i : w.candidates) {
+      const Eigen::Vector3f p = points[i].cast<float>();
+      cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    }
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(cloud);
+    w.spacing.assign(n, 0.0f);
+    constexpr int kNeighbours = 5;  // the point itself and 4 others
+    std::vector<int> index(kNeighbours);
+    std::vector<float> sq_dist(kNeighbours);
+    w.scratch.clear();
+    for (int k = 0; k < m; ++k) {
+      const int i = w.candidates[k];
+      if (!w.inside[i]) continue;
+      const int found = tree.nearestKSearch((*cloud)[k], kNeighbours, index, sq_dist);
+      if (found < 2) continue;
+      w.spacing[i] = std::sqrt(sq_dist[found - 1]);
+      w.scratch.push_back(w.spacing[i]);
+    }
+    out.spacing_m = MedianOf(&w.scratch);
   }
   const bool use_grid = out.scan.valid();
-  const double step_az = use_grid ? out.scan.azimuth_step : out.isotropic_step;
-  const double step_el = use_grid ? out.scan.elevation_step : out.isotropic_step;
+  const double step_az = use_grid ? out.scan.azimuth_step : 0.0;
+  const double step_el = use_grid ? out.scan.elevation_step : 0.0;
 
   // 3. Footprints of the points inside the image.
   enum Relation { kMissing, kSame, kNearer, kFarther };
@@ -475,24 +497,29 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
       const ScanNeighbours& nb = w.neighbours[i];
       Eigen::Vector2d ja, je;
       double sa_prev, sa_next, te_prev, te_next;
-      axis(nb.prev, nb.next, (use_grid ? rho : r) * step_az * e_az, Eigen::Vector2d(r_min, 0.0),
-           &ja, &sa_prev, &sa_next);
-      axis(nb.down, nb.up, r * step_el * e_el, Eigen::Vector2d(0.0, r_min), &je, &te_prev,
-           &te_next);
+      // One step: the scan's, or twice the point's 4th-neighbour distance.
+      const double arc_az = use_grid ? rho * step_az : 2.0 * w.spacing[i];
+      const double arc_el = use_grid ? r * step_el : 2.0 * w.spacing[i];
+      axis(nb.prev, nb.next, arc_az * e_az, Eigen::Vector2d(r_min, 0.0), &ja, &sa_prev, &sa_next);
+      axis(nb.down, nb.up, arc_el * e_el, Eigen::Vector2d(0.0, r_min), &je, &te_prev, &te_next);
       if (use_grid && ext_out > ext_in && std::max({sa_prev, sa_next, te_prev, te_next}) >= ext_out)
         boundary[q] = 1;
       // At most r_max from the point along each axis.
       ja = CapLength(ja, r_max / std::max(sa_prev, sa_next));
       je = CapLength(je, r_max / std::max(te_prev, te_next));
+      if (!(std::max(ja.squaredNorm(), je.squaredNorm()) > 1e-12)) {
+        // No extent at all (a lone point of an unstructured cloud): the disc.
+        ja = Eigen::Vector2d(std::max(r_min, 0.5), 0.0);
+        je = Eigen::Vector2d(0.0, std::max(r_min, 0.5));
+      }
       double det = ja.x() * je.y() - je.x() * ja.y();
-      const double scale2 = std::max({ja.squaredNorm(), je.squaredNorm(), 1e-12});
+      const double scale2 = std::max(ja.squaredNorm(), je.squaredNorm());
       if (!(std::abs(det) > 1e-6 * scale2)) {
         // Seen edge-on: a thin footprint along the longer axis.
-        const Eigen::Vector2d& longer = ja.squaredNorm() >= je.squaredNorm() ? ja : je;
-        const double len = std::max(longer.norm(), 1e-6);
+        const Eigen::Vector2d longer = ja.squaredNorm() >= je.squaredNorm() ? ja : je;
+        const double len = longer.norm();
         ja = longer;
-        je = Eigen::Vector2d(-longer.y(), longer.x()) * (0.5 * r_min / len);
-        if (je.squaredNorm() == 0.0) je = Eigen::Vector2d(0.0, 0.5);
+        je = Eigen::Vector2d(-longer.y(), longer.x()) * (std::max(0.5 * r_min, 0.25) / len);
         det = ja.x() * je.y() - je.x() * ja.y();
       }
       Splat& s = w.splats[q];
@@ -525,7 +552,7 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
       s.y1 = std::min(height - 1, static_cast<int>(std::floor(y_hi)));
       // The distance from the point to the side f = limit is
       // |limit| / |grad f|; the disc matters when one is below r_min.
-      const double g0 = std::hypot(i00, i01), g1 = std::hypot(i10, i11);
+      const double g0 = std::sqrt(i00 * i00 + i01 * i01), g1 = std::sqrt(i10 * i10 + i11 * i11);
       s.disc = std::min({sa_prev / g0, sa_next / g0, te_prev / g1, te_next / g1}) < r_min ||
                !(dy_lo <= -r_min && dy_hi >= r_min);
       s.py0 = py_lo <= py_hi ? static_cast<int>(std::ceil(py_lo)) : 1;
@@ -573,8 +600,11 @@ const FusedCloud& CloudFuser::Fuse(const Camera& camera, const Rigid3d& cam_from
           float* row = out.depth.ptr<float>(y);
           const float dy = static_cast<float>(y) - s.v;
           auto draw = [&](float from, float to) {
-            const int x0 = std::max(s.x0, CeilToInt(s.u + from));
-            const int x1 = std::min(s.x1, FloorToInt(s.u + to));
+            // Clipped to the box first: a bound may be infinite.
+            const float a = std::max(s.u + from, static_cast<float>(s.x0));
+            const float b = std::min(s.u + to, static_cast<float>(s.x1));
+            if (!(a <= b)) return;
+            const int x0 = CeilToInt(a), x1 = FloorToInt(b);
             for (int x = x0; x <= x1; ++x) row[x] = std::min(row[x], s.range);
           };
           if (y >= s.py0 && y <= s.py1) {
@@ -633,42 +663,6 @@ cv::Vec3b BilinearRgb(const cv::Mat3b& image_bgr, double u, double v) {
     rgb[2 - c] = static_cast<uchar>(std::min(255.0f, value + 0.5f));  // value >= 0
   }
   return rgb;
-}
-
-// Unit directions in a k-d tree (PCL / FLANN); for evenly spread sample
-// points the chord to the nearest other direction, which equals the angle to
-// first order.
-double MedianNeighbourAngle(const std::vector<Eigen::Vector3d>& points, int samples) {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr dirs(new pcl::PointCloud<pcl::PointXYZ>);
-  for (const Eigen::Vector3d& p : points) {
-    const double n = p.norm();
-    if (!p.allFinite() || !(n > 0.0)) continue;
-    const Eigen::Vector3d d = p / n;
-    dirs->push_back(pcl::PointXYZ(static_cast<float>(d.x()), static_cast<float>(d.y()),
-                                  static_cast<float>(d.z())));
-  }
-  if (dirs->size() < 2 || samples < 1) return 0.0;
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(dirs);
-  const size_t n = dirs->size();
-  const size_t count = std::min(n, static_cast<size_t>(samples));
-  constexpr int kNeighbours = 8;  // skips up to 7 repeated directions
-  std::vector<int> index(kNeighbours);
-  std::vector<float> sq_dist(kNeighbours);
-  std::vector<double> angles;
-  for (size_t s = 0; s < count; ++s) {
-    const size_t i = s * n / count;
-    const int found = tree.nearestKSearch((*dirs)[i], kNeighbours, index, sq_dist);
-    for (int k = 0; k < found; ++k) {
-      if (sq_dist[k] > 1e-14f) {
-        angles.push_back(std::sqrt(static_cast<double>(sq_dist[k])));
-        break;
-      }
-    }
-  }
-  if (angles.empty()) return 0.0;
-  std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
-  return angles[angles.size() / 2];
 }
 
 }  // namespace regcal

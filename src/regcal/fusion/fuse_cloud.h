@@ -22,7 +22,10 @@
 // The grid gives each point its neighbours: the previous / next return along its ring
 // (within 1.5 a) and the nearest-azimuth return on the rings below / above
 // (within a). A neighbour is on the same surface when their ranges differ by
-// at most max(surface_jump_m, surface_jump_relative * range). Per axis (along
+// at most jump = max(surface_jump_m, surface_jump_relative * range) (by
+// default the depth tolerance: what the visibility test would call hidden is
+// another surface), or when it lies within the jump of where the line from
+// the other neighbour through the point goes on (a steep surface). Per axis (along
 // the ring, across rings) the footprint's unit vector in the image is
 //   j = (c_next - c_prev) / 2      both neighbours on the surface,
 //   j = c_next - c  or  c - c_prev one of them (the surface continues alike),
@@ -43,16 +46,19 @@
 // a margin, without reaching a neighbour's pixel, so that points of steep
 // surfaces (ground at grazing incidence) do not hide each other. Every
 // footprint also covers the disc of `min_splat_radius_px` around the point.
-// Without a ring structure (fewer than two rings) each point's footprint is
-// the square +-interior_extent * 1.5 s about it along the two scan
-// tangents, s the median angle between neighbouring directions (sampled).
+// Without a ring structure (fewer than two rings; a map, a non-repetitive
+// scan) each point's footprint is the square +-interior_extent * 2 d about it
+// along the two scan tangents, d the distance from the point to its 4th
+// nearest neighbour (3D k-d tree): for uniformly random samples that square
+// holds about 7 points and leaves about 0.1 % of the surface uncovered. This
+// path is slower (one k-d tree query per point).
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
-#include <utility>
 #include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 #include "regcal/camera/camera.h"
@@ -93,10 +99,11 @@ struct FusedCloud {
   std::vector<float> range;            // distance from the camera centre (m); NaN as above
   long long num_in_image = 0;          // projected inside the image
   long long num_visible = 0;
-  // The splat geometry used: the scan pattern, or (when it has no ring
-  // structure) the isotropic step, both in radians.
+  // The footprint geometry used: the scan pattern (radians), or (when the
+  // cloud has no ring structure) the median distance of a point to its 4th
+  // nearest neighbour (metres).
   ScanPattern scan;
-  double isotropic_step = 0.0;
+  double spacing_m = 0.0;
   long long boundary_points = 0;  // with a farther or missing neighbour
   cv::Mat1f depth;                // the depth buffer (+inf where no splat), camera size
 };
@@ -134,10 +141,5 @@ FusedCloud FuseCloud(const Camera& camera, const Rigid3d& cam_from_lidar,
 // Bilinear interpolation of an 8-bit BGR image at (u, v) (pixel centres at
 // integers, border pixels repeated), returned as R, G, B.
 cv::Vec3b BilinearRgb(const cv::Mat3b& image_bgr, double u, double v);
-
-// Median angle (radians) between a point's direction and its nearest
-// neighbour's, over up to `samples` points spread evenly through the cloud;
-// 0 for fewer than two distinct directions.
-double MedianNeighbourAngle(const std::vector<Eigen::Vector3d>& points, int samples = 2000);
 
 }  // namespace regcal

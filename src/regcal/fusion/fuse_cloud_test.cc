@@ -1,12 +1,13 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 #include "regcal/fusion/fuse_cloud.h"
 
-#include <chrono>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-
-#include <gtest/gtest.h>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "regcal/core/error.h"
 #include "regcal/fusion/fusion_test_util.h"
@@ -19,7 +20,271 @@ namespace {
 using test::FusionScore;
 using test::ScoreFusion;
 
-SynthOptions OcclusionOptions(const std::string& camera, uint64_t seed) {
+// ---------------------------------------------------------------------------
+// Bilinear colour.
+
+TEST(BilinearRgb, InterpolatesAndReturnsRgbOrder) {
+  cv::Mat3b image(2, 2);
+  image(0, 0) = cv::Vec3b(0, 0, 200);  // BGR: red 200
+  image(0, 1) = cv::Vec3b(0, 100, 0);  // green 100
+  image(1, 0) = cv::Vec3b(40, 0, 0);   // blue 40
+  image(1, 1) = cv::Vec3b(80, 80, 80);
+  // At a pixel centre: that pixel, as R, G, B.
+  EXPECT_EQ(BilinearRgb(image, 0.0, 0.0), cv::Vec3b(200, 0, 0));
+  EXPECT_EQ(BilinearRgb(image, 1.0, 1.0), cv::Vec3b(80, 80, 80));
+  // Midway between the four: the mean, per channel (R 280/4, G 180/4, B 120/4).
+  EXPECT_EQ(BilinearRgb(image, 0.5, 0.5), cv::Vec3b(70, 45, 30));
+  // A quarter of the way along the top row: 0.75 * (200,0,0) + 0.25 * (0,100,0).
+  EXPECT_EQ(BilinearRgb(image, 0.25, 0.0), cv::Vec3b(150, 25, 0));
+  // Beyond the border the border pixels repeat.
+  EXPECT_EQ(BilinearRgb(image, -0.4, 0.0), cv::Vec3b(200, 0, 0));
+  EXPECT_EQ(BilinearRgb(image, 1.4, 1.3), cv::Vec3b(80, 80, 80));
+}
+
+// ---------------------------------------------------------------------------
+// Small hand-made cases.
+
+Rigid3d NominalCamFromLidar(const Eigen::Vector3d& t = Eigen::Vector3d::Zero()) {
+  Eigen::Matrix3d r;  // lidar x forward, y left, z up -> camera x right, y down, z forward
+  r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  return Rigid3d(r, t);
+}
+
+// The nominal mounting with the camera centre at `centre` (lidar frame):
+// t = -R c.
+Rigid3d CameraAt(const Eigen::Vector3d& centre) {
+  const Rigid3d nominal = NominalCamFromLidar();
+  return NominalCamFromLidar(-(nominal.rotation * centre));
+}
+
+TEST(FuseCloud, CountsAndFlagsAreConsistent) {
+  const Camera camera = Camera::Pinhole(640, 480, 500, 500, 319.5, 239.5);
+  const cv::Mat3b image(480, 640, cv::Vec3b(10, 20, 30));
+  std::vector<Eigen::Vector3d> points = {
+      {5.0, 0.0, 0.0},                                      // straight ahead: visible
+      {-5.0, 0.0, 0.0},                                     // behind the camera
+      {5.0, 50.0, 0.0},                                     // far outside the image
+      {std::nan(""), 0.0, 0.0},                             // not finite
+      {5.0, std::numeric_limits<double>::infinity(), 0.0},  // not finite
+  };
+  FuseOptions options;
+  options.hidden_rgb = cv::Vec3b(1, 2, 3);
+  const FusedCloud fused = FuseCloud(camera, NominalCamFromLidar(), points, {}, image, options);
+  ASSERT_EQ(fused.rgb.size(), points.size());
+  ASSERT_EQ(fused.visible.size(), points.size());
+  EXPECT_EQ(fused.num_in_image, 1);
+  EXPECT_EQ(fused.num_visible, 1);
+  EXPECT_EQ(fused.visible[0], 1);
+  EXPECT_EQ(fused.rgb[0], cv::Vec3b(30, 20, 10));  // the image's BGR as RGB
+  EXPECT_NEAR(fused.pixel[0].x(), 319.5, 1e-4);
+  EXPECT_NEAR(fused.pixel[0].y(), 239.5, 1e-4);
+  EXPECT_NEAR(fused.range[0], 5.0, 1e-5);
+  for (size_t i = 1; i < points.size(); ++i) {
+    EXPECT_EQ(fused.visible[i], 0) << i;
+    EXPECT_EQ(fused.rgb[i], cv::Vec3b(1, 2, 3)) << i;
+    EXPECT_TRUE(std::isnan(fused.range[i])) << i;
+  }
+}
+
+TEST(FuseCloud, RefusesAnImageOfAnotherSize) {
+  const Camera camera = Camera::Pinhole(640, 480, 500, 500, 319.5, 239.5);
+  const cv::Mat3b image(240, 320, cv::Vec3b(0, 0, 0));
+  try {
+    FuseCloud(camera, NominalCamFromLidar(), {{5, 0, 0}}, {}, image, FuseOptions());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("320x240"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("640x480"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(
+      FuseCloud(camera, NominalCamFromLidar(), {{5, 0, 0}}, {1, 2}, cv::Mat3b(), FuseOptions()),
+      Error);
+  FuseOptions bad;
+  bad.interior_extent = 0.0;
+  EXPECT_THROW(FuseCloud(camera, NominalCamFromLidar(), {{5, 0, 0}}, {}, cv::Mat3b(), bad), Error);
+}
+
+// A wall at x = 10 m sampled by a regular scan (rings known), and a nearer
+// square patch at x = 4 m: seen from the lidar's own position every wall
+// point behind the patch's outline is absent from the scan, so nothing must
+// be hidden; seen from a camera 0.6 m to the side, the wall points that the
+// patch covers in the camera's view must be hidden, and only those.
+struct WallAndPatch {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> rings;
+  std::vector<bool> on_wall;
+};
+
+WallAndPatch ScanWallAndPatch(double az_step_deg, double el_step_deg) {
+  WallAndPatch s;
+  int ring = 0;
+  for (double el = -12.0; el <= 12.0 + 1e-9; el += el_step_deg, ++ring) {
+    for (double az = -20.0; az <= 20.0 + 1e-9; az += az_step_deg) {
+      const double a = DegToRad(az), e = DegToRad(el);
+      const Eigen::Vector3d d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+      // Patch: x = 4, |y| <= 0.5, |z| <= 0.5.
+      const Eigen::Vector3d on_patch = d * (4.0 / d.x());
+      const bool patch = std::abs(on_patch.y()) <= 0.5 && std::abs(on_patch.z()) <= 0.5;
+      s.points.push_back(patch ? on_patch : Eigen::Vector3d(d * (10.0 / d.x())));
+      s.on_wall.push_back(!patch);
+      s.rings.push_back(ring);
+    }
+  }
+  return s;
+}
+
+// Camera centre at lidar (0, -0.6, 0) (0.6 m to the right): the camera ray
+// to a wall point w meets the plane x = 4 at c + (w - c) * (4 - c.x) /
+// (w.x - c.x); the point is occluded when that lies on the patch.
+bool OccludedByPatch(const Eigen::Vector3d& w, const Eigen::Vector3d& centre) {
+  const Eigen::Vector3d q = centre + (w - centre) * ((4.0 - centre.x()) / (w.x() - centre.x()));
+  return std::abs(q.y()) <= 0.5 && std::abs(q.z()) <= 0.5;
+}
+
+TEST(FuseCloud, SparseNearSurfaceHidesWhatIsBehindIt) {
+  const Camera camera = Camera::Pinhole(1280, 800, 1000, 1000, 639.5, 399.5);
+  const Eigen::Vector3d centre(0.0, -0.6, 0.0);  // lidar frame
+  const Rigid3d cam_from_lidar = CameraAt(centre);
+  ASSERT_NEAR((cam_from_lidar.TargetOriginInSource() - centre).norm(), 0.0, 1e-12);
+  // Sparse: 0.4 x 0.8 deg at 4 m is 28 x 56 mm, 7 x 14 pixels.
+  const WallAndPatch scene = ScanWallAndPatch(0.4, 0.8);
+  const FusedCloud fused =
+      FuseCloud(camera, cam_from_lidar, scene.points, scene.rings, cv::Mat3b(), FuseOptions());
+  EXPECT_NEAR(RadToDeg(fused.scan.azimuth_step), 0.4, 1e-3);
+  EXPECT_NEAR(RadToDeg(fused.scan.elevation_step), 0.8, 1e-3);
+  long long occluded = 0, occluded_shown = 0, visible = 0, visible_shown = 0, patch = 0,
+            patch_shown = 0;
+  for (size_t i = 0; i < scene.points.size(); ++i) {
+    if (std::isnan(fused.range[i])) continue;
+    if (!scene.on_wall[i]) {
+      ++patch;
+      patch_shown += fused.visible[i];
+    } else if (OccludedByPatch(scene.points[i], centre)) {
+      ++occluded;
+      occluded_shown += fused.visible[i];
+    } else {
+      ++visible;
+      visible_shown += fused.visible[i];
+    }
+  }
+  std::printf(
+      "patch %lld (shown %lld), wall visible %lld (shown %lld), occluded %lld (shown %lld)\n",
+      patch, patch_shown, visible, visible_shown, occluded, occluded_shown);
+  ASSERT_GT(occluded, 200);
+  EXPECT_EQ(patch_shown, patch);
+  // Every occluded wall point is hidden; the footprint reaches one step past
+  // the patch's last returns (its true edge is somewhere in that step), so
+  // only wall points within about a step of the patch's outline may be
+  // hidden wrongly: at most 3 % here (the band is 1 - 2 steps of 50 x 25).
+  EXPECT_EQ(occluded_shown, 0);
+  EXPECT_GE(visible_shown, 0.97 * visible);
+
+  // Without footprints (a 1-point depth buffer) the wall shows through the
+  // gaps between the patch's returns.
+  FuseOptions points_only;
+  points_only.interior_extent = points_only.boundary_extent = 1e-6;
+  points_only.min_splat_radius_px = 0.0;
+  const FusedCloud leaky =
+      FuseCloud(camera, cam_from_lidar, scene.points, scene.rings, cv::Mat3b(), points_only);
+  long long leaked = 0;
+  for (size_t i = 0; i < scene.points.size(); ++i) {
+    if (!std::isnan(leaky.range[i]) && scene.on_wall[i] && OccludedByPatch(scene.points[i], centre))
+      leaked += leaky.visible[i];
+  }
+  std::printf("without footprints %lld of %lld occluded wall points shown\n", leaked, occluded);
+  EXPECT_GT(leaked, occluded / 2);
+}
+
+TEST(FuseCloud, RingsFromElevationWhenTheCloudHasNoRingField) {
+  const Camera camera = Camera::Pinhole(1280, 800, 1000, 1000, 639.5, 399.5);
+  const Eigen::Vector3d centre(0.0, -0.6, 0.0);
+  const Rigid3d cam_from_lidar = CameraAt(centre);
+  const WallAndPatch scene = ScanWallAndPatch(0.4, 0.8);
+  const FusedCloud with_rings =
+      FuseCloud(camera, cam_from_lidar, scene.points, scene.rings, cv::Mat3b(), FuseOptions());
+  const FusedCloud without =
+      FuseCloud(camera, cam_from_lidar, scene.points, {}, cv::Mat3b(), FuseOptions());
+  EXPECT_NEAR(without.scan.elevation_step, with_rings.scan.elevation_step, 1e-6);
+  EXPECT_NEAR(without.scan.azimuth_step, with_rings.scan.azimuth_step, 1e-6);
+  EXPECT_EQ(without.visible, with_rings.visible);
+}
+
+TEST(FuseCloud, UnstructuredCloudUsesTheNeighbourSpacing) {
+  // Random points (no rings) on a near square and a far wall, camera at the
+  // lidar's origin shifted 0.6 m: a map-like cloud, several points per beam.
+  const Camera camera = Camera::Pinhole(1280, 800, 1000, 1000, 639.5, 399.5);
+  const Eigen::Vector3d centre(0.0, -0.6, 0.0);
+  const Rigid3d cam_from_lidar = CameraAt(centre);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> points;
+  std::vector<bool> on_wall;
+  for (int k = 0; k < 8000; ++k) {
+    points.emplace_back(4.0, 0.5 * u(rng), 0.5 * u(rng));
+    on_wall.push_back(false);
+  }
+  for (int k = 0; k < 60000; ++k) {
+    points.emplace_back(10.0, 3.5 * u(rng), 2.0 * u(rng));
+    on_wall.push_back(true);
+  }
+  const FusedCloud fused =
+      FuseCloud(camera, cam_from_lidar, points, {}, cv::Mat3b(), FuseOptions());
+  EXPECT_FALSE(fused.scan.valid());
+  // Most points are on the wall: E[d_4] = 1.094 / sqrt(60000 / 28 per m^2).
+  EXPECT_NEAR(fused.spacing_m, 0.0236, 0.002);
+  long long occluded = 0, shown = 0, near = 0, near_shown = 0, wall = 0, wall_shown = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (std::isnan(fused.range[i])) continue;
+    if (!on_wall[i]) {
+      ++near;
+      near_shown += fused.visible[i];
+    } else if (OccludedByPatch(points[i], centre)) {
+      ++occluded;
+      shown += fused.visible[i];
+    } else {
+      ++wall;
+      wall_shown += fused.visible[i];
+    }
+  }
+  ASSERT_GT(occluded, 1000);
+  EXPECT_EQ(near_shown, near);
+  // Random sampling leaves larger holes than a scan; a few wall points close
+  // to the square's outline may show.
+  std::printf("unstructured: %lld of %lld occluded wall points shown, %lld of %lld visible\n",
+              shown, occluded, wall_shown, wall);
+  EXPECT_LE(shown, 0.01 * occluded);
+  // The square's footprints reach past its outline by about its spacing.
+  EXPECT_GE(wall_shown, 0.97 * wall);
+}
+
+TEST(CloudFuser, ReusedBuffersGiveTheSameResult) {
+  const Camera camera = Camera::Pinhole(1280, 800, 1000, 1000, 639.5, 399.5);
+  const Rigid3d cam_from_lidar = NominalCamFromLidar(Eigen::Vector3d(0.6, 0.0, 0.0));
+  const WallAndPatch a = ScanWallAndPatch(0.4, 0.8), b = ScanWallAndPatch(0.3, 0.5);
+  cv::Mat3b image(800, 1280);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  CloudFuser fuser;
+  fuser.Fuse(camera, cam_from_lidar, b.points, b.rings, image, FuseOptions());
+  const FusedCloud& again =
+      fuser.Fuse(camera, cam_from_lidar, a.points, a.rings, image, FuseOptions());
+  const FusedCloud fresh =
+      FuseCloud(camera, cam_from_lidar, a.points, a.rings, image, FuseOptions());
+  EXPECT_EQ(again.visible, fresh.visible);
+  EXPECT_EQ(again.rgb, fresh.rgb);
+  EXPECT_EQ(again.num_visible, fresh.num_visible);
+  EXPECT_EQ(cv::norm(again.depth, fresh.depth, cv::NORM_INF), 0.0);
+}
+
+// ---------------------------------------------------------------------------
+// Synthetic scenes whose image paints each region in its own colour, regions
+// allowed to occlude each other (SPEC §7 `regcal synth`, issue 4 "must
+// show"): per camera, the regions' lidar points over many random scenes.
+
+// 4 regions that may overlap, a simulated spinning lidar without ground (the
+// synthetic ground is transparent to the regions, which real ground is not).
+// `rings` 128 over the default -24.9 .. +2 deg (0.21 deg apart, like a
+// 128-beam sensor) or 64 (0.43 deg, the default HDL-64E-like sensor).
+SynthOptions OcclusionScene(const std::string& camera, uint64_t seed, int rings) {
   SynthOptions o;
   o.camera = camera;
   o.seed = seed;
@@ -27,81 +292,81 @@ SynthOptions OcclusionOptions(const std::string& camera, uint64_t seed) {
   o.allow_overlap = true;
   o.scan = true;
   o.lidar.ground = false;
+  o.lidar.rings = rings;
   return o;
 }
 
-TEST(FuseCloudExperiment, DISABLED_Seeds) {
+// Fisheye: 1280 x 1024, 420 px per radian, about 175 degrees across.
+std::string WriteFisheyeCamera(const test::TempDir& dir) {
+  const std::string path = dir / "fisheye.json";
+  WriteCameraJson(
+      path, Camera::Fisheye(1280, 1024, 420, 420, 641.5, 509.5, {0.03, -0.01, 0.002, -0.0003}));
+  return path;
+}
+
+FusionScore ScoreScenes(const std::string& name, const std::string& camera, int rings, int seeds) {
   SetWarningsEnabled(false);
-  const char* cam = std::getenv("CAM");
-  const char* ext = std::getenv("EXT");
-  const int seeds = std::getenv("SEEDS") ? std::atoi(std::getenv("SEEDS")) : 10;
-  const int rings = std::getenv("RINGS") ? std::atoi(std::getenv("RINGS")) : 0;
-  const double az = std::getenv("AZ") ? std::atof(std::getenv("AZ")) : 0;
-  const double rmax = std::getenv("RMAX") ? std::atof(std::getenv("RMAX")) : 0;
   FusionScore total;
+  int scenes = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
-    std::string camera = cam ? cam : "pinhole";
-    if (camera == "fisheye") {
-      camera = "/tmp/regcal_fisheye_camera.json";
-      WriteCameraJson(camera, Camera::Fisheye(1280, 1024, 420, 420, 641.5, 509.5,
-                                              {0.03, -0.01, 0.002, -0.0003}));
-    }
-    SynthOptions o = OcclusionOptions(camera, seed);
-    if (rings) o.lidar.rings = rings;
-    if (az) o.lidar.azimuth_step_deg = az;
-    if (rmax) o.max_region_radius_deg = rmax;
-    if (std::getenv("RMIN")) o.min_region_radius_deg = std::atof(std::getenv("RMIN"));
-    if (std::getenv("TRANS")) o.max_rig_translation_m = std::atof(std::getenv("TRANS"));
-    SynthScene scene;
-    try {
-      scene = GenerateSynthScene(o);
-    } catch (const Error& e) {
-      std::printf("seed %d: %s\n", seed, e.what());
-      continue;
-    }
-    FuseOptions f;
-    if (ext) f.boundary_extent = std::atof(ext);
-    if (std::getenv("IN")) f.interior_extent = std::atof(std::getenv("IN"));
-    if (std::getenv("JUMP")) f.surface_jump_relative = std::atof(std::getenv("JUMP"));
-    const auto t0 = std::chrono::steady_clock::now();
-    const FusedCloud fused =
-        FuseCloud(scene.camera, scene.cam_from_lidar, scene.cloud.xyz, scene.cloud.ring,
-                  scene.image, f);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const SynthScene scene = GenerateSynthScene(OcclusionScene(camera, seed, rings));
+    const FusedCloud fused = FuseCloud(scene.camera, scene.cam_from_lidar, scene.cloud.xyz,
+                                       scene.cloud.ring, scene.image, FuseOptions());
     const FusionScore s = ScoreFusion(scene, fused);
-    if (std::getenv("DETAIL")) {
-      const std::vector<int> truth = test::TrueVisibility(scene);
-      for (size_t i = 0; i < truth.size(); ++i) {
-        if (truth[i] < 0) continue;
-        const int k = scene.cloud.label[i] - 1;
-        const cv::Vec3b paint = test::RegionPaintRgb(scene, k);
-        const bool bad = truth[i] == 1 ? (!fused.visible[i] || test::RgbDistance(fused.rgb[i], paint) > 60)
-                                       : fused.visible[i];
-        if (!bad) continue;
-        const int x = std::lround(fused.pixel[i].x()), y = std::lround(fused.pixel[i].y());
-        std::printf("   pt %zu region %d truth %d flag %d uv %.2f %.2f range %.3f buf %.3f rgb %d %d %d paint %d %d %d label@px %d\n",
-            i, k, truth[i], fused.visible[i], fused.pixel[i].x(), fused.pixel[i].y(), fused.range[i],
-            fused.depth(y, x), fused.rgb[i][0], fused.rgb[i][1], fused.rgb[i][2], paint[0], paint[1], paint[2],
-            scene.labels.at<int>(y, x));
-      }
-    }
     total.visible += s.visible;
     total.visible_right += s.visible_right;
     total.visible_flagged += s.visible_flagged;
     total.occluded += s.occluded;
     total.occluded_coloured += s.occluded_coloured;
-    if (!std::getenv("QUIET")) std::printf(
-        "seed %2d: %zu pts, visible %lld right %.4f (flag %lld), occluded %lld coloured %.4f "
-        "(%lld)  %.1f ms  az %.3f el %.3f\n",
-        seed, scene.cloud.size(), s.visible, s.VisibleRightFraction(), s.visible_flagged,
-        s.occluded, s.OccludedColouredFraction(), s.occluded_coloured, ms,
-        RadToDeg(fused.scan.azimuth_step), RadToDeg(fused.scan.elevation_step));
+    ++scenes;
   }
-  std::printf("TOTAL ext %s: visible %lld right %.4f flagged %.4f; occluded %lld coloured %.4f (%lld)\n",
-              ext ? ext : "default", total.visible, total.VisibleRightFraction(),
-              double(total.visible_flagged) / total.visible, total.occluded,
-              total.OccludedColouredFraction(), total.occluded_coloured);
+  SetWarningsEnabled(true);
+  std::printf(
+      "%s, %d rings, %d scenes: %lld visible region points, %.2f %% take their region's colour "
+      "(%.2f %% flagged visible); %lld occluded, %.2f %% take a colour\n",
+      name.c_str(), rings, scenes, total.visible, 100.0 * total.VisibleRightFraction(),
+      100.0 * total.visible_flagged / std::max(1LL, total.visible), total.occluded,
+      100.0 * total.OccludedColouredFraction());
+  return total;
+}
+
+constexpr int kSeeds = 30;
+
+TEST(FuseCloudSynth, PinholeVisiblePartsTakeTheirColourOccludedPartsNone) {
+  const FusionScore s = ScoreScenes("pinhole", "pinhole", 128, kSeeds);
+  ASSERT_GT(s.occluded, 300);  // the scenes do hold occlusions
+  EXPECT_GE(s.VisibleRightFraction(), 0.99);
+  EXPECT_LE(s.OccludedColouredFraction(), 0.01);
+}
+
+TEST(FuseCloudSynth, DistortedPinholeVisiblePartsTakeTheirColourOccludedPartsNone) {
+  const FusionScore s = ScoreScenes("pinhole-distorted", "pinhole-distorted", 128, kSeeds);
+  ASSERT_GT(s.occluded, 300);
+  EXPECT_GE(s.VisibleRightFraction(), 0.99);
+  EXPECT_LE(s.OccludedColouredFraction(), 0.01);
+}
+
+// The fisheye's regions are small in its image and occlude each other less:
+// more scenes for as many occluded points.
+TEST(FuseCloudSynth, FisheyeVisiblePartsTakeTheirColourOccludedPartsNone) {
+  test::TempDir dir;
+  const FusionScore s = ScoreScenes("fisheye", WriteFisheyeCamera(dir), 128, 80);
+  ASSERT_GT(s.occluded, 1000);
+  EXPECT_GE(s.VisibleRightFraction(), 0.99);
+  EXPECT_LE(s.OccludedColouredFraction(), 0.01);
+}
+
+// The default 64-ring lidar samples twice as coarsely across rings: the band
+// along each occluding outline in which the near surface's true edge is
+// unknown (between its last return and the first miss) is twice as wide, and
+// the footprint, which reaches the first miss so that nothing occluded
+// shows, hides the visible points of that band. Measured, not hidden: the
+// occluded points stay dark, the visible share drops below 99 %.
+TEST(FuseCloudSynth, CoarseLidarKeepsOccludedPointsDark) {
+  const FusionScore s = ScoreScenes("pinhole", "pinhole", 64, kSeeds);
+  ASSERT_GT(s.occluded, 150);
+  EXPECT_GE(s.VisibleRightFraction(), 0.985);
+  EXPECT_LE(s.OccludedColouredFraction(), 0.01);
 }
 
 }  // namespace

@@ -60,11 +60,11 @@ class TempDir {
 // to region k's paint than to any other region's paint or the grey
 // background.
 struct FusionScore {
-  long long visible = 0;           // truly visible region points
-  long long visible_right = 0;     // ... flagged visible with their region's colour
-  long long visible_flagged = 0;   // ... flagged visible at all
-  long long occluded = 0;          // truly occluded region points
-  long long occluded_coloured = 0; // ... flagged visible (took a colour)
+  long long visible = 0;                  // truly visible region points
+  long long visible_right = 0;            // ... flagged visible with their region's colour
+  long long visible_flagged = 0;          // ... flagged visible at all
+  long long occluded = 0;                 // truly occluded region points
+  long long occluded_coloured = 0;        // ... flagged visible (took a colour)
   double max_visible_colour_error = 0.0;  // of the right ones, RGB distance to the paint
   double VisibleRightFraction() const {
     return visible > 0 ? static_cast<double>(visible_right) / visible : 0.0;
@@ -106,8 +106,8 @@ inline std::vector<int> TrueVisibility(const SynthScene& scene) {
     const double hit = locators[k]->IntersectRayFromOrigin(beam);
     const Eigen::Vector3d p = hit > 0.0 ? Eigen::Vector3d(hit * beam) : scene.cloud.xyz[i];
     Eigen::Vector2d uv;
-    if (!scene.camera.Project(scene.cam_from_lidar * p, &uv) || uv.x() < -0.5 ||
-        uv.y() < -0.5 || uv.x() >= scene.camera.width - 0.5 || uv.y() >= scene.camera.height - 0.5)
+    if (!scene.camera.Project(scene.cam_from_lidar * p, &uv) || uv.x() < -0.5 || uv.y() < -0.5 ||
+        uv.x() >= scene.camera.width - 0.5 || uv.y() >= scene.camera.height - 0.5)
       continue;
     bool occluded = false;
     for (size_t j = 0; j < locators.size(); ++j) {

@@ -50,7 +50,10 @@ th { background: #eef1f5; }
 td.name, th.name { text-align: left; }
 td.na { color: #888888; }
 table.matrix td { font-family: ui-monospace, "DejaVu Sans Mono", monospace; }
-table.kv td:first-child { text-align: left; background: #f6f7f9; }
+table.kv td { text-align: left; }
+table.kv td:first-child { background: #f6f7f9; }
+p.summary { font-size: 1.1em; padding: 0.5em 0.8em; background: #eef6ee; border-left: 4px solid #2e7d32; }
+p.summary.bad { background: #fbeeee; border-left-color: #b00020; }
 code, pre { font-family: ui-monospace, "DejaVu Sans Mono", monospace; }
 pre { background: #f6f7f9; padding: 0.6em; overflow-x: auto; }
 figure { margin: 1em 0; }
@@ -176,6 +179,29 @@ std::string CalibrationReportHtml(const CalibrationReport& report, const Camera&
     << camera.height << " px. Conventions (SPEC &sect;2): camera x right, y down, z forward; "
     << "<code>p_in_cam = R &middot; p_in_lidar + t</code>; metres and degrees.</p>\n"
     << "<p id=\"image-status\">Figures are loading&hellip;</p>\n";
+
+  // At a glance: convergence and the mean overlap error before / after.
+  double before = 0.0, after = 0.0;
+  int with_before = 0, with_after = 0;
+  for (const RegionReport& r : report.regions) {
+    if (r.delta_percent_initial >= 0.0) {
+      before += r.delta_percent_initial;
+      ++with_before;
+    }
+    if (r.delta_percent >= 0.0) {
+      after += r.delta_percent;
+      ++with_after;
+    }
+  }
+  s << "<p class=\"summary" << (report.solver.converged ? "" : " bad") << "\" id=\"summary\">"
+    << (report.solver.converged ? "Converged" : "Did not converge") << " in "
+    << report.solver.iterations << " iterations from " << report.regions.size() << " region"
+    << (report.regions.size() == 1 ? "" : "s");
+  if (with_after > 0) {
+    s << "; mean region overlap error delta " << Format("%.2f", after / with_after) << " %";
+    if (with_before > 0) s << " (at the start " << Format("%.2f", before / with_before) << " %)";
+  }
+  s << ".</p>\n";
 
   // Pose.
   s << "<h2>Pose <code>cam_from_lidar</code></h2>\n"

@@ -313,8 +313,11 @@ TEST_F(CliRobustness, CalibrateIntoTheSceneFolderChangesNoInput) {
   const RunResult r = Run({"calibrate", scene_ / "scene.yaml", "-o", scene_.path().string()});
   ASSERT_TRUE(r.exited && r.exit_code == 0) << r.err;
   std::map<std::string, std::string> after = Snapshot(scene_.path());
-  EXPECT_EQ(after.count("calibration.json"), 1u);
-  after.erase("calibration.json");
+  for (const std::string output : {"calibration.json", "regions.png", "overlay.png", "report.html"}) {
+    if (output == "overlay.png" && after.count(output) == 0) continue;  // only with an image
+    EXPECT_EQ(after.count(output), 1u) << output;
+    after.erase(output);
+  }
   EXPECT_EQ(after, before) << "calibrate changed or added a file in the scene folder";
 
   // --initial taken from the output folder is an input too: refused, intact.

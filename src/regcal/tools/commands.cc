@@ -12,6 +12,7 @@
 #include "regcal/io/calibration_io.h"
 #include "regcal/io/scene_loader.h"
 #include "regcal/solver/initial_pose.h"
+#include "regcal/tools/report_command.h"
 
 namespace regcal {
 
@@ -43,6 +44,11 @@ CalibrationReport RunCalibrate(const CalibrateCommand& command, std::ostream& lo
       << " deg, translation " << report.std_translation_m.transpose() << " m\n";
   for (const auto& w : report.warnings) log << "  warning: " << w << "\n";
   log << "  wrote " << out << "\n";
+  // regions.png, overlay.png (frames with an image) and report.html.
+  for (const std::string& path :
+       WriteCalibrationOutputs(scene.camera, frames, report, command.output_dir)) {
+    log << "  wrote " << path << "\n";
+  }
   return report;
 }
 

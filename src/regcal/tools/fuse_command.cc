@@ -100,8 +100,8 @@ FuseSummary RunFuse(const FuseCommand& command, std::ostream& log) {
     log << "  splats: scan pattern " << std::setprecision(3) << RadToDeg(fused.scan.azimuth_step)
         << " deg along rings, " << RadToDeg(fused.scan.elevation_step) << " deg between rings\n";
   } else {
-    log << "  splats: no ring structure found; isotropic step " << std::setprecision(3)
-        << RadToDeg(fused.isotropic_step) << " deg\n";
+    log << "  splats: no ring structure found; median 4th-neighbour spacing "
+        << std::setprecision(3) << fused.spacing_m << " m\n";
   }
   if (summary.visible == 0) {
     log << "  warning: no point is seen by the camera; check that the calibration belongs to "

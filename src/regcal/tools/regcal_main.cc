@@ -8,6 +8,7 @@
 #include "regcal/core/error.h"
 #include "regcal/io/atomic_file.h"
 #include "regcal/tools/commands.h"
+#include "regcal/tools/fuse_command.h"
 
 int main(int argc, char** argv) {
   using namespace regcal;
@@ -91,6 +92,29 @@ int main(int argc, char** argv) {
       ->required();
   eval_cmd->add_option("--calibration", calibration_path, "calibration.json")->required();
 
+  // regcal fuse
+  FuseCommand fuse;
+  auto* fuse_cmd =
+      app.add_subcommand("fuse", "colour a lidar cloud from a camera image, occlusion-aware");
+  fuse_cmd->add_option("--camera", fuse.camera, "camera file (JSON, calib.txt, calib_results.txt)")
+      ->required();
+  fuse_cmd->add_option("--cloud", fuse.cloud, "lidar cloud (PCD, PLY, KITTI .bin)")->required();
+  fuse_cmd->add_option("--image", fuse.image, "the camera's image")->required();
+  fuse_cmd->add_option("--calibration", fuse.calibration,
+                       "calibration.json or any file with cam_from_lidar")
+      ->required();
+  fuse_cmd->add_option("-o,--output", fuse.output_dir, "output folder")->required();
+  fuse_cmd->add_flag("--pcd", fuse.write_pcd, "also write colored.pcd (binary, PCL rgb field)");
+  fuse_cmd->add_option("--depth-tolerance", fuse.options.depth_tolerance_relative,
+                       "visible when depth <= buffer + max(--depth-tolerance-m, this * buffer)")
+      ->capture_default_str();
+  fuse_cmd->add_option("--depth-tolerance-m", fuse.options.depth_tolerance_m, "m")
+      ->capture_default_str();
+  fuse_cmd->add_option("--boundary-extent", fuse.options.boundary_extent,
+                       "how far (in scan steps) a surface's last return reaches towards the first "
+                       "miss")
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   InstallInterruptCleanup();
   try {
@@ -105,6 +129,8 @@ int main(int argc, char** argv) {
       if (!initial.empty()) calibrate.initial = initial;
       calibrate.meshing.correct_outline = !no_outline_correction;
       RunCalibrate(calibrate, std::cout);
+    } else if (fuse_cmd->parsed()) {
+      RunFuse(fuse, std::cout);
     } else if (eval_cmd->parsed()) {
       std::cout << RunEval(truth_path, calibration_path) << "\n";
     }

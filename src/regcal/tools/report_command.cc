@@ -23,13 +23,22 @@ std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
   std::vector<ReportFigure> figures;
   std::vector<int> region_frames;
   const bool several = frames.size() > 1;
+  // Every image first, so that a bad one stops before anything is written.
+  std::vector<cv::Mat3b> images(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) {
+    if (!frames[f].image_path.empty()) {
+      images[f] = ReadCameraImage(frames[f].image_path, camera, "");
+    }
+  }
+  CloudFuser fuser;
   for (size_t f = 0; f < frames.size(); ++f) {
     const Frame& frame = frames[f];
     const std::string suffix = f == 0 ? "" : "_frame" + std::to_string(f + 1);
     const std::string which = several ? " (frame " + std::to_string(f + 1) + ")" : "";
-    for (size_t k = 0; k < frame.regions.size(); ++k) region_frames.push_back(f + 1);
-    cv::Mat3b image;
-    if (!frame.image_path.empty()) image = ReadCameraImage(frame.image_path, camera, "");
+    for (size_t k = 0; k < frame.regions.size(); ++k) {
+      region_frames.push_back(static_cast<int>(f) + 1);
+    }
+    const cv::Mat3b& image = images[f];
 
     const std::string regions_name = "regions" + suffix + ".png";
     const cv::Mat3b regions =
@@ -53,8 +62,8 @@ std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
           points.insert(points.end(), pair.lidar.points.begin(), pair.lidar.points.end());
         }
       }
-      const FusedCloud fused =
-          FuseCloud(camera, report.cam_from_lidar, points, rings, image, FuseOptions());
+      const FusedCloud& fused =
+          fuser.Fuse(camera, report.cam_from_lidar, points, rings, image, FuseOptions());
       const std::string overlay_name = "overlay" + suffix + ".png";
       const cv::Mat3b overlay = DrawRangeOverlay(image, fused);
       WriteImage((fs::path(out_dir) / overlay_name).string(), overlay);

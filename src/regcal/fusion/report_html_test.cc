@@ -1,0 +1,169 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/fusion/report_html.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "regcal/core/error.h"
+
+namespace regcal {
+namespace {
+
+int Count(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// RFC 4648 decoding (test oracle, independent of the encoder).
+std::string Base64Decode(const std::string& text) {
+  std::string out;
+  int value = 0, bits = 0;
+  for (char c : text) {
+    int d;
+    if (c >= 'A' && c <= 'Z')
+      d = c - 'A';
+    else if (c >= 'a' && c <= 'z')
+      d = c - 'a' + 26;
+    else if (c >= '0' && c <= '9')
+      d = c - '0' + 52;
+    else if (c == '+')
+      d = 62;
+    else if (c == '/')
+      d = 63;
+    else
+      break;  // '=' padding
+    value = (value << 6) | d;
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((value >> bits) & 255);
+    }
+  }
+  return out;
+}
+
+TEST(Base64Encode, Rfc4648Vectors) {
+  EXPECT_EQ(Base64Encode(""), "");
+  EXPECT_EQ(Base64Encode("f"), "Zg==");
+  EXPECT_EQ(Base64Encode("fo"), "Zm8=");
+  EXPECT_EQ(Base64Encode("foo"), "Zm9v");
+  EXPECT_EQ(Base64Encode("foob"), "Zm9vYg==");
+  EXPECT_EQ(Base64Encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(Base64Encode("foobar"), "Zm9vYmFy");
+  std::string bytes;
+  for (int i = 0; i < 256; ++i) bytes += static_cast<char>(i);
+  EXPECT_EQ(Base64Decode(Base64Encode(bytes)), bytes);
+}
+
+TEST(HtmlEscape, EscapesMarkup) {
+  EXPECT_EQ(HtmlEscape("<b>\"a\" & 'b'</b>"), "&lt;b&gt;&quot;a&quot; &amp; &#39;b&#39;&lt;/b&gt;");
+  EXPECT_EQ(HtmlEscape("plain"), "plain");
+}
+
+Rigid3d SomePose() {
+  Eigen::Matrix3d r;
+  r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  return Rigid3d(Eigen::Matrix3d(RotationFromVector(Eigen::Vector3d(0.1, -0.2, 0.05)) * r),
+                 Eigen::Vector3d(0.12, -0.34, 0.56));
+}
+
+TEST(KittiTrLine, TopThreeRowsRowMajor) {
+  const Rigid3d pose = SomePose();
+  const std::string line = KittiTrLine(pose);
+  ASSERT_EQ(line.rfind("Tr: ", 0), 0u);
+  std::istringstream in(line.substr(4));
+  const Eigen::Matrix4d m = pose.ToMatrix4();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      double value;
+      ASSERT_TRUE(in >> value);
+      EXPECT_NEAR(value, m(r, c), 1e-11);
+    }
+  }
+  std::string rest;
+  EXPECT_FALSE(in >> rest);
+}
+
+CalibrationReport SomeReport() {
+  CalibrationReport report;
+  report.cam_from_lidar = SomePose();
+  report.std_rotation_deg = Eigen::Vector3d(0.011, 0.022, 0.033);
+  report.std_translation_m = Eigen::Vector3d(0.004, 0.005, 0.006);
+  report.solver.formulation = "perspective";
+  report.solver.iterations = 17;
+  report.solver.initial_cost = 12.5;
+  report.solver.final_cost = 1.25e-6;
+  report.solver.converged = true;
+  report.solver.time_ms = 321.0;
+  for (const char* name : {"wall", "<script>alert(1)</script> & co", "sign"}) {
+    RegionReport r;
+    r.name = name;
+    r.delta_percent_initial = 31.5;
+    r.delta_percent = 0.75;
+    r.mask_pixels = 12345;
+    r.lidar_points = 678;
+    r.triangles = 1234;
+    report.regions.push_back(r);
+  }
+  report.regions[2].delta_percent_initial = -1.0;  // not computed
+  report.warnings.push_back("a <warning>");
+  return report;
+}
+
+TEST(CalibrationReportHtml, HoldsPoseSolverRegionsAndFigures) {
+  const CalibrationReport report = SomeReport();
+  const Camera camera = Camera::Pinhole(640, 480, 500, 500, 320, 240);
+  cv::Mat3b figure(30, 40);
+  cv::randu(figure, cv::Scalar::all(0), cv::Scalar::all(255));
+  const std::string html =
+      CalibrationReportHtml(report, camera, {{"regions.png", "outlines", figure}});
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_NE(html.find(HtmlEscape(KittiTrLine(report.cam_from_lidar))), std::string::npos);
+  EXPECT_NE(html.find("quaternion_xyzw"), std::string::npos);
+  const Eigen::Quaterniond q = report.cam_from_lidar.rotation;
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9f", q.w());
+  EXPECT_NE(html.find(text), std::string::npos);
+  EXPECT_NE(html.find("0.0330"), std::string::npos);  // std_rotation_deg z
+  EXPECT_NE(html.find(">17<"), std::string::npos);    // iterations
+  EXPECT_EQ(Count(html, "class=\"region-row\""), 3);
+  EXPECT_EQ(Count(html, ">n/a<"), 1);
+  // The summary: the mean delta after (all three) and before (two known).
+  EXPECT_NE(html.find("Converged in 17 iterations from 3 regions; mean region overlap error "
+                      "delta 0.75 % (at the start 31.50 %)."),
+            std::string::npos);
+  // Names are escaped: no markup from the input reaches the page.
+  EXPECT_EQ(html.find("<script>alert"), std::string::npos);
+  EXPECT_NE(html.find("&lt;script&gt;alert(1)&lt;/script&gt; &amp; co"), std::string::npos);
+  EXPECT_NE(html.find("a &lt;warning&gt;"), std::string::npos);
+  // One embedded PNG that decodes to the figure, pixel for pixel.
+  EXPECT_EQ(Count(html, "<img "), 1);
+  const std::string prefix = "src=\"data:image/png;base64,";
+  const size_t at = html.find(prefix);
+  ASSERT_NE(at, std::string::npos);
+  const size_t begin = at + prefix.size(), end = html.find('"', begin);
+  const std::string png = Base64Decode(html.substr(begin, end - begin));
+  const cv::Mat decoded =
+      cv::imdecode(std::vector<uchar>(png.begin(), png.end()), cv::IMREAD_COLOR);
+  ASSERT_EQ(decoded.size(), figure.size());
+  EXPECT_EQ(cv::norm(decoded, figure, cv::NORM_INF), 0.0);
+  // No reference to anything outside the page.
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"file"), std::string::npos);
+}
+
+TEST(CalibrationReportHtml, FrameColumnWhenGiven) {
+  const std::string html =
+      CalibrationReportHtml(SomeReport(), Camera::Pinhole(64, 48, 50, 50, 32, 24), {}, {1, 1, 2});
+  EXPECT_NE(html.find("<th>frame</th>"), std::string::npos);
+  EXPECT_EQ(Count(html, "<img "), 0);
+}
+
+TEST(PngDataUri, RefusesAnEmptyImage) { EXPECT_THROW(PngDataUri(cv::Mat()), Error); }
+
+}  // namespace
+}  // namespace regcal
