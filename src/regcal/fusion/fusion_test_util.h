@@ -1,7 +1,6 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 //
-// Helpers shared by the fusion/ tests (not part of the library): a temporary
-// folder, and the scoring of a fused synthetic scene against the exact
+// Helpers shared by the fusion/ tests (not part of the library): the scoring of a fused synthetic scene against the exact
 // geometry.
 #pragma once
 
@@ -17,38 +16,14 @@
 #include <vector>
 
 #include "regcal/fusion/fuse_cloud.h"
+#include "regcal/io/io_test_util.h"
 #include "regcal/region/region_render.h"
 #include "regcal/synth/synth_scene.h"
 
 namespace regcal {
 namespace test {
 
-// A fresh folder under the system temp folder, removed with its contents.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = "regcal_fusion_";
-    if (info != nullptr) name += std::string(info->test_suite_name()) + "_" + info->name() + "_";
-    name += std::to_string(::getpid()) + "_" + std::to_string(counter++);
-    std::replace(name.begin(), name.end(), '/', '_');
-    path_ = std::filesystem::temp_directory_path() / name;
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+// TempDir (a fresh temporary folder) comes from the io/ tests' helpers.
 
 // Ground truth and score of a fused scan-mode synthetic scene. A lidar point
 // of region k (label k + 1) stands for the surface point its beam hit (the
