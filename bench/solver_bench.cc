@@ -3,6 +3,8 @@
 // Speed of the perspective solve (issue 2): the residual-and-Jacobian
 // evaluation of the stacked moment equations, and a whole solve of a
 // 3-region scene sampled by a simulated 64-ring lidar (~30k points).
+#include <string>
+
 #include <benchmark/benchmark.h>
 
 #include <ceres/ceres.h>
@@ -86,10 +88,14 @@ void BM_PerspectiveResidualAndJacobian(benchmark::State& state) {
 }
 BENCHMARK(BM_PerspectiveResidualAndJacobian)->Unit(benchmark::kMicrosecond);
 
-void BM_PerspectiveWholeSolve(benchmark::State& state) {
+// A whole solve (mask moments, LM, covariance) of the scene in the given
+// formulation; the sphere run is the same pinhole scene on the unit sphere
+// (SPEC §5.2), so the two give the ratio measured in one run.
+void WholeSolve(benchmark::State& state, const std::string& formulation) {
   const BenchScene& b = ScanScene();
   SolveOptions options;
   options.compute_delta = false;
+  options.formulation = formulation;
   double error_deg = 0;
   for (auto _ : state) {
     const CalibrationReport r =
@@ -100,25 +106,9 @@ void BM_PerspectiveWholeSolve(benchmark::State& state) {
   state.counters["lidar_points"] = static_cast<double>(b.points);
   state.counters["rotation_error_deg"] = error_deg;
 }
+void BM_PerspectiveWholeSolve(benchmark::State& state) { WholeSolve(state, "perspective"); }
+void BM_SphereWholeSolve(benchmark::State& state) { WholeSolve(state, "sphere"); }
 BENCHMARK(BM_PerspectiveWholeSolve)->Unit(benchmark::kMillisecond);
-
-// The same pinhole scene solved on the unit sphere (SPEC §5.2): the ratio to
-// BM_PerspectiveWholeSolve, measured in one run.
-void BM_SphereWholeSolve(benchmark::State& state) {
-  const BenchScene& b = ScanScene();
-  SolveOptions options;
-  options.compute_delta = false;
-  options.formulation = "sphere";
-  double error_deg = 0;
-  for (auto _ : state) {
-    const CalibrationReport r =
-        Calibrate(b.scene.camera, b.frames, b.scene.initial_cam_from_lidar, options);
-    error_deg = RotationErrorDeg(r.cam_from_lidar, b.scene.cam_from_lidar);
-    benchmark::DoNotOptimize(r);
-  }
-  state.counters["lidar_points"] = static_cast<double>(b.points);
-  state.counters["rotation_error_deg"] = error_deg;
-}
 BENCHMARK(BM_SphereWholeSolve)->Unit(benchmark::kMillisecond);
 
 // Meshing the three regions from their points (plane fit, scan cells) and

@@ -32,6 +32,24 @@
 namespace regcal {
 namespace {
 
+// One warning for the points dropped for a non-finite coordinate; an error
+// when none is left.
+void ReportNonFinitePoints(const std::string& path, const PointCloud& cloud, size_t n,
+                           size_t dropped) {
+  if (cloud.xyz.empty()) {
+    std::ostringstream s;
+    s << "point cloud '" << path << "': none of its " << n
+      << " points has finite coordinates (all NaN or infinite); give a cloud with valid points";
+    throw Error(s.str());
+  }
+  if (dropped > 0) {
+    std::ostringstream s;
+    s << "point cloud '" << path << "': dropped " << dropped << " of " << n
+      << " points with a non-finite coordinate (NaN or infinity)";
+    Warn(s.str());
+  }
+}
+
 namespace fs = std::filesystem;
 
 constexpr size_t kMaxPcdHeaderBytes = 1 << 20;
@@ -572,18 +590,7 @@ PointCloud FromPclCloud(const pcl::PCLPointCloud2& blob, const std::string& path
       }
     }
   }
-  if (cloud.xyz.empty()) {
-    std::ostringstream s;
-    s << "point cloud '" << path << "': none of its " << n
-      << " points has finite coordinates (all NaN or infinite); give a cloud with valid points";
-    throw Error(s.str());
-  }
-  if (dropped > 0) {
-    std::ostringstream s;
-    s << "point cloud '" << path << "': dropped " << dropped << " of " << n
-      << " points with a non-finite coordinate (NaN or infinity)";
-    Warn(s.str());
-  }
+  ReportNonFinitePoints(path, cloud, n, dropped);
   return cloud;
 }
 
@@ -666,18 +673,7 @@ PointCloud ReadKittiBin(const std::string& path) {
     cloud.xyz.push_back(xyz);
     cloud.intensity.push_back(LittleEndianFloat(p + 12));
   }
-  if (cloud.xyz.empty()) {
-    std::ostringstream s;
-    s << "point cloud '" << path << "': none of its " << n
-      << " points has finite coordinates (all NaN or infinite); give a cloud with valid points";
-    throw Error(s.str());
-  }
-  if (dropped > 0) {
-    std::ostringstream s;
-    s << "point cloud '" << path << "': dropped " << dropped << " of " << n
-      << " points with a non-finite coordinate (NaN or infinity)";
-    Warn(s.str());
-  }
+  ReportNonFinitePoints(path, cloud, n, dropped);
   return cloud;
 }
 

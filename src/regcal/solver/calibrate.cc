@@ -259,9 +259,15 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   double mean_weight = 0;
   for (const auto& r : regions) mean_weight += r.weight / regions.size();
   for (auto& r : regions) r.weight /= mean_weight;
+  // The perspective image moments under N2, computed once (every residual
+  // block built below reuses them).
+  std::vector<Moments16> mask_moments(regions.size());
   std::vector<double> region_area(regions.size(), 1.0);
   if (!sphere)
-    for (size_t i = 0; i < regions.size(); ++i) region_area[i] = MaskMoments(regions[i].mask, n2)[0];
+    for (size_t i = 0; i < regions.size(); ++i) {
+      mask_moments[i] = MaskMoments(regions[i].mask, n2);
+      region_area[i] = mask_moments[i][0];
+    }
 
   // 4. Residual blocks; the pose is R = exp(omega) R0, t' (normalised).
   const Rigid3d initial_normalised = n3.ToNormalised(initial_cam_from_lidar);
@@ -285,7 +291,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
         costs.push_back(
             new ceres::AutoDiffCostFunction<PerspectiveRegionCost, kNumPerspectiveMoments, 3, 3>(
                 new PerspectiveRegionCost(std::move(rotated), r.outline_edges,
-                                          MaskMoments(r.mask, n2), n2, r.weight / moments_scale)));
+                                          mask_moments[i], n2, r.weight / moments_scale)));
       }
     }
     return costs;
