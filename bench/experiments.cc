@@ -7,15 +7,20 @@
 //   regcal_experiments basin --seeds 20
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Eigenvalues>
+#include <opencv2/core.hpp>
 
 #include "regcal/core/error.h"
+#include "regcal/moments/sphere_moments.h"
 #include "regcal/solver/calibrate.h"
+#include "regcal/solver/initial_pose.h"
 #include "regcal/synth/synth_frames.h"
 #include "regcal/synth/synth_scene.h"
 
@@ -50,6 +55,164 @@ double Median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
+// One seed in detail (issue 3 diagnostics): the errors, the reported 1-sigma,
+// the Mahalanobis distance e^T Sigma^-1 e of the error (rotation vector in
+// the camera frame, translation) under the reported covariance (chi^2 with
+// 6 dof: median 5.3), the share of it along Sigma's weakest (largest-variance)
+// direction, and per region the mask pixels, distance, off-axis angle and
+// tilt (normal vs ray to the centre).
+struct SeedDetail {
+  bool solved = false;
+  double rotation_deg = 1e9, translation_m = 1e9, time_ms = 0;
+};
+
+SeedDetail DetailOne(const SynthOptions& synth, const MeshingOptions& meshing, bool guess) {
+  SeedDetail d;
+  std::vector<double> region_cost;
+  const SynthScene scene = GenerateSynthScene(synth);
+  const auto frames = FramesFromSynthScene(scene, meshing);
+  SolveOptions solve;
+  solve.compute_delta = false;
+  std::printf("seed %3d:", static_cast<int>(synth.seed));
+  try {
+    const CalibrationReport r =
+        guess ? Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve)
+              : CalibrateWithoutGuess(scene.camera, frames, solve);
+    d.solved = true;
+    for (const auto& rr : r.regions) {
+      double c = 0;
+      for (double x : rr.residual) c += x * x;
+      region_cost.push_back(c);
+    }
+    d.rotation_deg = RotationErrorDeg(r.cam_from_lidar, scene.cam_from_lidar);
+    d.translation_m = TranslationError(r.cam_from_lidar, scene.cam_from_lidar);
+    d.time_ms = r.solver.time_ms;
+    const Eigen::AngleAxisd err(r.cam_from_lidar.rotation * scene.cam_from_lidar.rotation.conjugate());
+    Eigen::Matrix<double, 6, 1> e;
+    e.head<3>() = err.angle() * err.axis();
+    e.tail<3>() = r.cam_from_lidar.translation - scene.cam_from_lidar.translation;
+    const Eigen::Matrix<double, 6, 6> cov = r.covariance;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(cov);
+    double maha = 0, top = 0;
+    for (int k = 0; k < 6; ++k) {
+      const double ev = std::max(eig.eigenvalues()[k], 1e-30);
+      const double c = eig.eigenvectors().col(k).dot(e);
+      maha += c * c / ev;
+      if (k == 5) top = c * c / ev;
+    }
+    const Eigen::Matrix<double, 6, 1> weak = eig.eigenvectors().col(5);
+    std::printf(" rot %.4f deg trans %5.1f mm | sigma rot %.4f trans %5.1f mm | maha %7.1f "
+                "(weak %3.0f%%) weak dir rot(%+.2f %+.2f %+.2f) t(%+.2f %+.2f %+.2f) it %d\n",
+                d.rotation_deg, 1000 * d.translation_m,
+                RadToDeg(std::sqrt(cov.topLeftCorner<3, 3>().trace())),
+                1000 * std::sqrt(cov.bottomRightCorner<3, 3>().trace()), maha,
+                100 * top / std::max(maha, 1e-30), weak[0], weak[1], weak[2], weak[3], weak[4],
+                weak[5], r.solver.iterations);
+  } catch (const Error& e) {
+    std::printf(" failed: %s\n", e.what());
+  }
+  for (size_t k = 0; k < scene.regions.size(); ++k) {
+    const SynthRegion& g = scene.regions[k];
+    const Eigen::Vector3d c = scene.cam_from_lidar * g.centre;
+    const Eigen::Vector3d n = scene.cam_from_lidar.rotation * g.plane.normal;
+    double max_radius = 0;
+    for (const auto& v : g.outline) {
+      const Eigen::Vector3d p = scene.cam_from_lidar * v;
+      max_radius = std::max(max_radius, std::acos(std::min(1.0, p.normalized().dot(c.normalized()))));
+    }
+    double min_normal_angle = 180;
+    for (size_t j = 0; j < scene.regions.size(); ++j)
+      if (j != k)
+        min_normal_angle = std::min(
+            min_normal_angle,
+            RadToDeg(std::acos(std::min(1.0, std::abs(g.plane.normal.dot(scene.regions[j].plane.normal))))));
+    std::printf("    region %zu: %7d px, %5.1f m, off-axis %5.1f deg, radius %4.1f deg, tilt %4.1f "
+                "deg, min normal angle %5.1f deg, |r|^2 %.3g%s\n",
+                k, cv::countNonZero(g.mask), c.norm(),
+                RadToDeg(std::acos(c.normalized().z())), RadToDeg(max_radius),
+                RadToDeg(std::acos(std::min(1.0, std::abs(n.dot(c.normalized()))))),
+                min_normal_angle, k < region_cost.size() ? region_cost[k] : -1.0,
+                g.convex ? "" : ", non-convex");
+  }
+  return d;
+}
+
+// Sphere moments of a lidar region (its outline) at the pose.
+Moments17 LidarSphereMoments(const LidarRegion& region, const Rigid3d& cam_from_lidar) {
+  const auto edges = region.outline.empty() ? region.mesh.BoundaryEdges() : region.outline;
+  const SphereCubature cub = BuildSphereCubature(region.mesh.vertices, edges, region.plane.normal,
+                                                 cam_from_lidar.TargetOriginInSource());
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r = cam_from_lidar.RotationMatrix();
+  const Eigen::Vector3d t = cam_from_lidar.translation;
+  Moments17 m{};
+  SphereRegionMoments(cub, region.plane.normal, region.plane.offset, r.data(), t.data(), m.data());
+  if (m[0] < 0)
+    for (double& x : m) x = -x;
+  return m;
+}
+
+// Issue 3 diagnostics: at the true pose, each region's moment errors in
+// units of their predicted sigma (whitened): image (mask) against the exact
+// polygon, and (scan) the lidar mesh against the exact polygon; and the
+// largest whitened components.
+void ResidualsAtTruth(const SynthOptions& synth, const MeshingOptions& meshing, double floor) {
+  const SynthScene scene = GenerateSynthScene(synth);
+  const auto frames = FramesFromSynthScene(scene, meshing);
+  const Rigid3d& truth = scene.cam_from_lidar;
+  std::printf("seed %d\n", static_cast<int>(synth.seed));
+  for (size_t k = 0; k < scene.regions.size(); ++k) {
+    const RegionPair& pair = frames[0].regions[k];
+    Matrix17d c_img;
+    const Moments17 mask = MaskSphereMoments(pair.mask, scene.camera, 2, nullptr, &c_img);
+    const LidarRegion exact = RegionFromMesh("exact", scene.regions[k].mesh);
+    const Moments17 e = LidarSphereMoments(exact, truth);
+    const Moments17 l = LidarSphereMoments(pair.lidar, truth);
+    Matrix17d c_lidar = Matrix17d::Zero();
+    if (pair.lidar.scan.valid()) {
+      const auto edges = pair.lidar.outline.empty() ? pair.lidar.mesh.BoundaryEdges() : pair.lidar.outline;
+      c_lidar = ScanOutlineMomentCovariance(pair.lidar.mesh.vertices, edges, pair.lidar.plane.normal,
+                                            pair.lidar.scan.azimuth_step,
+                                            pair.lidar.scan.elevation_step, truth.RotationMatrix(),
+                                            truth.TargetOriginInSource());
+    }
+    const MomentWhitening w = WhiteningFromCovariance(c_img + c_lidar, floor);
+    Eigen::Map<const Eigen::Matrix<double, 17, 1>> vm(mask.data()), ve(e.data()), vl(l.data());
+    const Eigen::Matrix<double, 17, 1> wi = w.w * (vm - ve), wl = w.w * (vl - ve);
+    {
+      // Solid angle of the lidar mesh by its triangles (Van Oosterom-Strackee).
+      double omega = 0, loop_area = 0;
+      for (const auto& f : pair.lidar.mesh.faces)
+        omega += std::abs(TriangleSolidAngle(truth * pair.lidar.mesh.vertices[f[0]],
+                                             truth * pair.lidar.mesh.vertices[f[1]],
+                                             truth * pair.lidar.mesh.vertices[f[2]]));
+      const auto edges = pair.lidar.outline.empty() ? pair.lidar.mesh.BoundaryEdges() : pair.lidar.outline;
+      std::vector<int> out_degree(pair.lidar.mesh.vertices.size(), 0), in_degree(out_degree);
+      for (const auto& [a, b] : edges) {
+        loop_area += 0.5 * pair.lidar.mesh.vertices[a].cross(pair.lidar.mesh.vertices[b]).dot(pair.lidar.plane.normal);
+        ++out_degree[a];
+        ++in_degree[b];
+      }
+      int bad = 0;
+      for (size_t v = 0; v < out_degree.size(); ++v) bad += out_degree[v] > 1 || in_degree[v] != out_degree[v];
+      std::printf("  region %zu: triangles' solid angle / exact %.4f, %zu outline edges, %d pinched or "
+                  "open vertices, outline area %.3f m^2\n",
+                  k, omega / e[0], edges.size(), bad, loop_area);
+    }
+    const Eigen::Matrix<double, 17, 1> wi_only = WhiteningFromCovariance(c_img, floor).w * (vm - ve);
+    std::printf("  region %zu: area mask/exact-1 %+.2e lidar/exact-1 %+.2e | trace C_lidar/C_img %.2f | "
+                "|W(mask-exact)|^2 %.1f (own C %.1f) |W(lidar-exact)|^2 %.1f  eff %.1f  scan az %.3f el %.3f deg, %zu pts\n",
+                k, mask[0] / e[0] - 1, l[0] / e[0] - 1, c_lidar.trace() / c_img.trace(),
+                wi.squaredNorm(), wi_only.squaredNorm(), wl.squaredNorm(), w.effective_count,
+                RadToDeg(pair.lidar.scan.azimuth_step), RadToDeg(pair.lidar.scan.elevation_step),
+                pair.lidar.points.size());
+    std::printf("     whitened lidar-exact:");
+    for (int i = 16; i >= 0; --i) std::printf(" %.1f", wl[i]);
+    std::printf("\n     whitened mask-exact: ");
+    for (int i = 16; i >= 0; --i) std::printf(" %.1f", wi[i]);
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 }  // namespace regcal
 
@@ -77,6 +240,18 @@ int main(int argc, char** argv) {
   acc->add_option("--init-angle", synth.initial_angle_deg);
   acc->add_option("--init-distance", synth.initial_distance_m);
   acc->add_flag("--no-outline-correction", no_correction);
+  double off_axis = 0;
+  acc->add_option("--off-axis", off_axis, "deg, the first region at least this far off-axis");
+  bool per_seed = false, no_guess = false;
+  acc->add_flag("--per-seed", per_seed, "print every seed's errors, sigma and scene facts");
+  acc->add_flag("--no-guess", no_guess, "start without an initial guess (CalibrateWithoutGuess)");
+  acc->add_option("--rings", synth.lidar.rings);
+  acc->add_option("--max-rig-rotation", synth.max_rig_rotation_deg, "deg");
+  int first_seed = 1;
+  acc->add_option("--first-seed", first_seed);
+  double truth_floor = 0;
+  acc->add_option("--residuals-at-truth", truth_floor,
+                  "instead of solving: whitened moment errors at the true pose, this floor");
   auto* basin = app.add_subcommand("basin", "success rate against the start error");
   basin->add_option("--seeds", seeds);
   basin->add_option("--camera", synth.camera);
@@ -84,12 +259,28 @@ int main(int argc, char** argv) {
 
   MeshingOptions meshing;
   meshing.correct_outline = !no_correction;
-  if (acc->parsed()) {
-    std::vector<double> rot, tra, ms;
-    int failed = 0;
-    for (int s = 1; s <= seeds; ++s) {
+  synth.first_region_min_off_axis_deg = off_axis;
+  if (acc->parsed() && truth_floor > 0) {
+    for (int s = first_seed; s < first_seed + seeds; ++s) {
       synth.seed = s;
-      const Outcome o = RunOne(synth, meshing);
+      ResidualsAtTruth(synth, meshing, truth_floor);
+    }
+  } else if (acc->parsed()) {
+    std::vector<double> rot, tra, ms;
+    int failed = 0, within = 0;
+    for (int s = first_seed; s < first_seed + seeds; ++s) {
+      synth.seed = s;
+      Outcome o;
+      if (per_seed || no_guess) {
+        const SeedDetail d = DetailOne(synth, meshing, !no_guess);
+        o.solved = d.solved;
+        o.rotation_deg = d.rotation_deg;
+        o.translation_m = d.translation_m;
+        o.time_ms = d.time_ms;
+      } else {
+        o = RunOne(synth, meshing);
+      }
+      if (o.solved && o.rotation_deg <= 0.1 && o.translation_m <= 0.02) ++within;
       if (!o.solved) ++failed;
       rot.push_back(o.rotation_deg);
       tra.push_back(o.translation_m);
@@ -99,6 +290,7 @@ int main(int argc, char** argv) {
                 synth.scan ? (no_correction ? "scan, no outline correction" : "scan") : "exact mesh",
                 seeds, Median(rot), *std::max_element(rot.begin(), rot.end()), 1000 * Median(tra),
                 1000 * *std::max_element(tra.begin(), tra.end()), Median(ms), failed);
+    std::printf("within 0.1 deg / 2 cm: %d / %d\n", within, seeds);
   } else {
     const double angles[] = {2, 5, 10, 20};
     const double distances[] = {0.1, 0.3, 1.0};

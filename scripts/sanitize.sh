@@ -2,10 +2,13 @@
 # Builds everything with AddressSanitizer + UndefinedBehaviorSanitizer
 # (cmake --preset asan, build-asan/) and runs the test suite under it.
 #
-#   scripts/sanitize.sh            the whole suite
-#   scripts/sanitize.sh --quick    without the tests excluded below (for CI
-#                                  time budgets); they run in the Release suite
-#   extra arguments go to ctest    e.g. scripts/sanitize.sh -R CloudIo
+#   scripts/sanitize.sh               the whole suite
+#   scripts/sanitize.sh --quick       without the tests excluded below (for CI
+#                                     time budgets); they run in the Release suite
+#   scripts/sanitize.sh --build-only  configure and build, run nothing
+#   scripts/sanitize.sh --no-build    run the suite as built (scripts/test.sh
+#                                     builds first, to time the two apart)
+#   extra arguments go to ctest       e.g. scripts/sanitize.sh -R CloudIo
 #
 # --quick excludes, by name, the accuracy sweeps over many seeds (each a full
 # calibration per seed, 10-30x slower under ASan) and the CLI tests that run
@@ -17,14 +20,24 @@ BUILD_DIR=build-asan
 JOBS="${REGCAL_JOBS:-$(nproc)}"
 QUICK_EXCLUDE='FiftySeeds'
 ctest_args=()
-if [ "${1:-}" = "--quick" ]; then
+build=1
+run=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --quick) ctest_args+=(-E "$QUICK_EXCLUDE") ;;
+    --build-only) run=0 ;;
+    --no-build) build=0 ;;
+    *) break ;;
+  esac
   shift
-  ctest_args+=(-E "$QUICK_EXCLUDE")
+done
+if [ "$build" -eq 1 ]; then
+  if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
+    cmake --preset asan > /dev/null
+  fi
+  cmake --build "$BUILD_DIR" -j "$JOBS"
 fi
-if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
-  cmake --preset asan > /dev/null
-fi
-cmake --build "$BUILD_DIR" -j "$JOBS"
+[ "$run" -eq 1 ] || exit 0
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "${ctest_args[@]}" "$@"

@@ -1,10 +1,101 @@
 #!/usr/bin/env bash
-# Installs what is needed, builds in Release and runs the whole test suite.
+# Installs what is needed, builds in Release and runs the whole test suite;
+# then the suite built with AddressSanitizer + UndefinedBehaviorSanitizer
+# (scripts/sanitize.sh, build-asan/) and a smoke run of every libFuzzer target
+# (scripts/fuzz.sh, build-fuzz/). This is what CI runs (.ci/run).
+#
+#   REGCAL_SKIP_SANITIZERS=1   skip the ASan + UBSan suite
+#   REGCAL_SKIP_FUZZ=1         skip the fuzzer build and smoke run
+#   REGCAL_ASAN_FULL=1         the whole suite under ASan + UBSan instead of
+#                              `sanitize.sh --quick` (about 40 min more here)
+#   REGCAL_FUZZ_SMOKE_RUNS=N   inputs per fuzz target, seeds included (2000)
+#
+# Every stage runs even when an earlier suite failed (a failed build stops
+# the script); the exit status is non-zero if any stage failed. The closing
+# lines repeat each stage's time and ctest's summary line of the Release suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install_deps.sh
-./scripts/build.sh
 BUILD_DIR="${REGCAL_BUILD_DIR:-build}"
+JOBS="$(nproc)"
+LOG_DIR="$(mktemp -d "${TMPDIR:-/tmp}/regcal-test.XXXXXX")"
+trap 'rm -rf "$LOG_DIR"' EXIT
+
+stages=()
+failed=()
+# run_stage NAME COMMAND...: runs COMMAND, records its time and result.
+run_stage() {
+  local name="$1"
+  shift
+  echo "== test.sh: $name"
+  local start=$SECONDS rc=0
+  "$@" || rc=$?
+  local took=$((SECONDS - start))
+  if [ "$rc" -eq 0 ]; then
+    stages+=("$(printf '%-16s %5d s  ok' "$name" "$took")")
+  else
+    stages+=("$(printf '%-16s %5d s  FAILED (exit %d)' "$name" "$took" "$rc")")
+    failed+=("$name")
+  fi
+  return "$rc"
+}
+summary() {
+  echo "== test.sh: stages"
+  printf '   %s\n' "${stages[@]}"
+  if [ -f "$LOG_DIR/release.log" ]; then
+    echo "== test.sh: Release suite"
+    grep -E '^[0-9]+% tests passed' "$LOG_DIR/release.log" || echo "   (no ctest summary line)"
+  fi
+}
+fail_now() {
+  summary
+  echo "test.sh: FAILED: ${failed[*]}" >&2
+  exit 1
+}
+
+run_stage "Release build" ./scripts/build.sh || fail_now
+
 # The report test opens report.html in headless Chromium; it must not skip here.
 export REGCAL_REQUIRE_BROWSER=1
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)"
+run_stage "Release ctest" bash -c 'set -o pipefail
+  ctest --test-dir "$1" --output-on-failure -j "$2" 2>&1 | tee "$3"' _ \
+  "$BUILD_DIR" "$JOBS" "$LOG_DIR/release.log" || true
+
+if [ -z "${REGCAL_SKIP_SANITIZERS:-}" ]; then
+  asan_args=(--quick)
+  [ -n "${REGCAL_ASAN_FULL:-}" ] && asan_args=()
+  run_stage "ASan build" ./scripts/sanitize.sh --build-only || fail_now
+  run_stage "ASan ctest" ./scripts/sanitize.sh --no-build "${asan_args[@]}" || true
+else
+  echo "== test.sh: ASan + UBSan suite skipped (REGCAL_SKIP_SANITIZERS)"
+fi
+
+if [ -z "${REGCAL_SKIP_FUZZ:-}" ]; then
+  # A fuzz campaign running from this tree's build-fuzz/ keeps its binaries:
+  # they are not rebuilt under it (the smoke run works apart, in build-fuzz/smoke/).
+  campaign_running() {
+    local exe
+    for exe in /proc/[0-9]*/exe; do
+      case "$(readlink "$exe" 2> /dev/null)" in "$PWD"/build-fuzz/fuzz/fuzz_*) return 0 ;; esac
+    done
+    return 1
+  }
+  fuzz_build() {
+    if campaign_running && [ -x build-fuzz/fuzz/fuzz_pcd ]; then
+      echo "test.sh: a fuzz campaign is running from build-fuzz/; using its fuzzers as built"
+      return 0
+    fi
+    [ -f build-fuzz/CMakeCache.txt ] || cmake --preset fuzz > /dev/null
+    cmake --build --preset fuzz -j "$JOBS"
+  }
+  run_stage "fuzz build" fuzz_build || fail_now
+  run_stage "fuzz smoke" env REGCAL_FUZZ_NO_BUILD=1 \
+    REGCAL_FUZZ_RUNS="${REGCAL_FUZZ_SMOKE_RUNS:-2000}" ./scripts/fuzz.sh || true
+else
+  echo "== test.sh: fuzz smoke run skipped (REGCAL_SKIP_FUZZ)"
+fi
+
+if [ ${#failed[@]} -gt 0 ]; then
+  fail_now
+fi
+summary

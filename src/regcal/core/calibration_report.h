@@ -32,6 +32,24 @@ struct SolverReport {
   std::string message;
 };
 
+// Real-recording mode (SPEC §6): which mask was paired with which lidar
+// segment, and what was left out and why.
+struct PairRecord {
+  int frame = 1;  // 1-based
+  std::string mask;
+  std::string segment;
+  double iou = 0.0;  // overlap score of the pairing
+  long long mask_pixels_used = 0;
+  long long lidar_points_used = 0;
+};
+
+struct RejectionRecord {
+  int frame = 1;     // 1-based
+  std::string kind;  // "mask" or "segment"
+  std::string name;
+  std::string reason;
+};
+
 struct CalibrationReport {
   Rigid3d cam_from_lidar;
   Rigid3d initial_cam_from_lidar;
@@ -43,6 +61,11 @@ struct CalibrationReport {
   SolverReport solver;
   std::vector<RegionReport> regions;
   std::vector<std::string> warnings;
+  // Filled in the real-recording mode only.
+  std::vector<PairRecord> pairs;
+  std::vector<RejectionRecord> rejected;
+  double delta_initial_percent = -1.0;  // area-weighted over `pairs`, < 0 when not computed
+  double delta_final_percent = -1.0;
 };
 
 }  // namespace regcal

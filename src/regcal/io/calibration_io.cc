@@ -1,8 +1,10 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 #include "regcal/io/calibration_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
 #include "regcal/io/json_parse.h"
@@ -129,6 +131,47 @@ Eigen::Matrix4d ReadMatrix4(const Json& doc, const std::string& key, const std::
   return m;
 }
 
+// The principal directions of the rotation and translation blocks of the
+// covariance (eigenvectors, camera axes) with their 1-sigma, largest first;
+// a direction is weak when its sigma exceeds kWeakRotationDeg /
+// kWeakTranslationM: the regions hardly constrain the pose along it.
+constexpr double kWeakRotationDeg = 0.2;
+constexpr double kWeakTranslationM = 0.05;
+
+OrderedJson UncertaintyJson(const Eigen::Matrix<double, 6, 6>& covariance) {
+  OrderedJson doc;
+  doc["weak_if_std_dev_above"] = {{"rotation_deg", kWeakRotationDeg},
+                                  {"translation_m", kWeakTranslationM}};
+  OrderedJson weak = OrderedJson::array();
+  for (int block = 0; block < 2; ++block) {
+    const Eigen::Matrix3d c = covariance.block<3, 3>(3 * block, 3 * block);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(c);
+    OrderedJson axes = OrderedJson::array();
+    for (int i = 2; i >= 0; --i) {
+      const double variance = std::max(0.0, eig.eigenvalues()[i]);
+      double sigma = std::sqrt(variance);
+      if (block == 0) sigma *= 180.0 / kPi;
+      Eigen::Vector3d axis = eig.eigenvectors().col(i);
+      int largest = 0;
+      axis.cwiseAbs().maxCoeff(&largest);
+      if (axis[largest] < 0) axis = -axis;
+      OrderedJson entry;
+      entry["axis_in_camera"] = VectorToJson(axis);
+      entry[block == 0 ? "std_dev_deg" : "std_dev_m"] = std::isfinite(sigma) ? sigma : 0.0;
+      axes.push_back(entry);
+      const bool is_weak = block == 0 ? sigma > kWeakRotationDeg : sigma > kWeakTranslationM;
+      if (is_weak) {
+        OrderedJson w = entry;
+        w["kind"] = block == 0 ? "rotation" : "translation";
+        weak.push_back(w);
+      }
+    }
+    doc[block == 0 ? "rotation_principal" : "translation_principal"] = axes;
+  }
+  doc["weak_directions"] = weak;
+  return doc;
+}
+
 }  // namespace
 
 std::string CalibrationToJson(const CalibrationReport& report) {
@@ -163,7 +206,34 @@ std::string CalibrationToJson(const CalibrationReport& report) {
   doc["initial_cam_from_lidar"] = MatrixToJson(report.initial_cam_from_lidar.ToMatrix4());
   // Order: rotation about the camera x y z axes (radians), then translation (metres).
   doc["covariance"] = MatrixToJson(report.covariance);
+  doc["uncertainty"] = UncertaintyJson(report.covariance);
   doc["warnings"] = report.warnings;
+  if (!report.pairs.empty() || !report.rejected.empty()) {
+    OrderedJson pairs = OrderedJson::array();
+    for (const PairRecord& p : report.pairs) {
+      OrderedJson pair;
+      pair["frame"] = p.frame;
+      pair["mask"] = p.mask;
+      pair["segment"] = p.segment;
+      pair["iou"] = p.iou;
+      pair["mask_pixels_used"] = p.mask_pixels_used;
+      pair["lidar_points_used"] = p.lidar_points_used;
+      pairs.push_back(pair);
+    }
+    doc["pairs"] = pairs;
+    OrderedJson rejected = OrderedJson::array();
+    for (const RejectionRecord& r : report.rejected) {
+      OrderedJson entry;
+      entry["frame"] = r.frame;
+      entry["kind"] = r.kind;
+      entry["name"] = r.name;
+      entry["reason"] = r.reason;
+      rejected.push_back(entry);
+    }
+    doc["rejected"] = rejected;
+    doc["delta_percent_initial"] = report.delta_initial_percent;
+    doc["delta_percent"] = report.delta_final_percent;
+  }
   RequireAllFinite(doc, "");
   return Dump(doc);
 }

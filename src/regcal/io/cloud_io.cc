@@ -1,17 +1,17 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 //
-// PCD and PLY bodies are decoded by PCL into a pcl::PCLPointCloud2, which
-// keeps every field with its own type, so that x y z, intensity, ring and
-// label are taken whatever their storage type. PCL trusts the header: it
-// allocates POINTS x point size before reading, and for ascii PCD it fills
-// malformed lines with zeros after a warning. So every file is first checked
-// here (header pre-scan against the file size; ascii lines token by token),
-// and PCL only decodes files already known to be consistent.
+// PCD bodies are decoded by PCL into a pcl::PCLPointCloud2, which keeps every
+// field with its own type, so that x y z, intensity, ring and label are taken
+// whatever their storage type. PCL trusts the header: it allocates POINTS x
+// point size before reading, and for ascii PCD it fills malformed lines with
+// zeros after a warning. So every file is first checked here (header pre-scan
+// against the file size; ascii lines token by token), and PCL only decodes
+// files already known to be consistent. PLY clouds are decoded here, by the
+// bounds-checked reader of ply_header.h (see ReadPly).
 #include "regcal/io/cloud_io.h"
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
 
 #include <algorithm>
 #include <cctype>
@@ -152,11 +152,24 @@ PcdHeader ReadPcdHeader(const std::string& path) {
     ++line_number;
     consumed += line.size() + 1;
     if (consumed > kMaxPcdHeaderBytes) fail(0, "no DATA line within its first 1 MB");
+    // PCL skips only empty lines: a line of blanks (spaces, tabs, the lone
+    // '\r' of a blank CRLF line) ends PCL's header, which then has no fields,
+    // and PCL goes on to decode the body without them (found by fuzz_pcd:
+    // SEGV in pcl::PCDReader::read on a '\r' line after VERSION).
+    if (!line.empty() && line.find_first_not_of(" \t\r\v\f") == std::string::npos) {
+      fail(line_number, "a line holds only blanks (spaces, tabs or a carriage return), which "
+                        "would end the header before DATA");
+    }
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream tokens(line);
     std::string key;
     tokens >> key;
     if (key.empty() || key[0] == '#') continue;
+    // PCL splits a header line at spaces, tabs and '\r' only: a vertical tab
+    // or form feed would give it other words than here.
+    if (line.find_first_of("\v\f") != std::string::npos) {
+      fail(line_number, "a vertical tab or form feed separates words; use spaces");
+    }
     std::vector<std::string> values;
     for (std::string v; tokens >> v;) values.push_back(v);
     // Each key once: a second FIELDS (or SIZE, ...) line would leave the
@@ -295,10 +308,12 @@ void CheckPcdBody(const std::string& path, const PcdHeader& h) {
     body.seekg(static_cast<std::streamoff>(h.data_offset));
     std::string line;
     for (int lines = 0; lines < 64 && std::getline(body, line); ++lines) {
+      if (line.empty()) continue;  // PCL skips empty lines, stops at a line of blanks
       std::istringstream tokens(line);
       std::string key;
       tokens >> key;
-      if (key.empty() || key[0] == '#') continue;
+      if (key.empty()) break;
+      if (key[0] == '#') continue;
       // PCL compares the first characters of the line's first token.
       for (const char* k : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH",
                             "HEIGHT", "VIEWPOINT", "POINTS", "DATA"}) {
@@ -409,9 +424,9 @@ void CheckPcdBody(const std::string& path, const PcdHeader& h) {
 
 // ---------------------------------------------------------------- PLY ----
 
-// Checks a PLY cloud's header against the file before PCL reads it.
-uint64_t CheckPlyCloud(const std::string& path) {
-  const internal::PlyHeader header = internal::ReadPlyHeader(path);
+// Checks a PLY cloud's header against the file before its body is read.
+const internal::PlyElement& CheckPlyCloud(const std::string& path,
+                                          const internal::PlyHeader& header) {
   internal::CheckPlyBodySize(header, path);
   const internal::PlyElement* vertex = header.Find("vertex");
   if (vertex == nullptr || vertex->count == 0) {
@@ -422,6 +437,13 @@ uint64_t CheckPlyCloud(const std::string& path) {
     if (p < 0 || vertex->properties[p].is_list) {
       throw Error("PLY file '" + path + "': the vertex element has no scalar property '" +
                   std::string(axis) + "' (a cloud needs x y z)");
+    }
+  }
+  for (const char* field : {"intensity", "ring", "label"}) {
+    const int p = vertex->FindProperty(field);
+    if (p >= 0 && vertex->properties[p].is_list) {
+      throw Error("PLY file '" + path + "': the vertex property '" + std::string(field) +
+                  "' is a list; it must be a single number per point");
     }
   }
   if (vertex->count > std::numeric_limits<uint32_t>::max()) {
@@ -445,7 +467,7 @@ uint64_t CheckPlyCloud(const std::string& path) {
       throw Error(s.str());
     }
   }
-  return vertex->count;
+  return *vertex;
 }
 
 // ------------------------------------------------------ PCLPointCloud2 ----
@@ -613,22 +635,64 @@ PointCloud ReadPcd(const std::string& path) {
   return FromPclCloud(blob, path, header.points);
 }
 
+// PLY clouds are decoded here, with the bounds-checked reader the mesh reader
+// uses, not by pcl::PLYReader: PCL's PLY parser asserts (aborts the process)
+// when a vertex list property is longer than in the first vertex (found by
+// fuzz_ply_cloud: "deadly signal" in
+// pcl::PLYReader::vertexListPropertyContentCallback), or when obj_info
+// num_cols x num_rows is smaller than the vertex count; it sizes the cloud
+// from what the header says, not from what it reads. Only x y z and the
+// scalar properties intensity, ring and label are kept; every other element
+// and property is read past.
 PointCloud ReadPly(const std::string& path) {
-  const uint64_t vertices = CheckPlyCloud(path);
-  pcl::PCLPointCloud2 blob;
-  pcl::PLYReader reader;
-  int rc = -1;
-  try {
-    rc = reader.read(path, blob);
-  } catch (const std::exception& e) {
-    throw Error("PLY file '" + path + "' could not be decoded (" + e.what() +
-                "); re-export it as a standard PLY file");
+  const internal::PlyHeader header = internal::ReadPlyHeader(path);
+  const internal::PlyElement& vertex = CheckPlyCloud(path, header);
+  const std::string bytes = ReadFileBytes(path, "PLY file");
+  if (bytes.size() != header.file_size) {
+    throw Error("PLY file '" + path + "' changed size while being read; try again");
   }
-  if (rc < 0) {
-    throw Error("PLY file '" + path + "' could not be decoded (see PCL's message above); " +
-                "re-export it as a standard PLY file");
+  const int px = vertex.FindProperty("x"), py = vertex.FindProperty("y"),
+            pz = vertex.FindProperty("z");
+  const int pi = vertex.FindProperty("intensity"), pr = vertex.FindProperty("ring"),
+            pl = vertex.FindProperty("label");
+  internal::PlyBodyReader reader(bytes, header, path);
+  PointCloud cloud;
+  const uint64_t n = vertex.count;
+  cloud.xyz.reserve(n);
+  if (pi >= 0) cloud.intensity.reserve(n);
+  if (pr >= 0) cloud.ring.reserve(n);
+  if (pl >= 0) cloud.label.reserve(n);
+  uint64_t dropped = 0;
+  std::vector<double> values;
+  for (const internal::PlyElement& element : header.elements) {
+    const bool is_vertex = &element == &vertex;
+    for (uint64_t record = 0; record < element.count; ++record) {
+      reader.SetContext(element.name, record);
+      values.assign(element.properties.size(), 0.0);
+      for (size_t p = 0; p < element.properties.size(); ++p) {
+        const internal::PlyProperty& property = element.properties[p];
+        if (!property.is_list) {
+          values[p] = reader.Read(property.type);
+          continue;
+        }
+        const uint64_t length = reader.ReadListLength(property);
+        for (uint64_t i = 0; i < length; ++i) reader.Read(property.type);
+      }
+      if (!is_vertex) continue;
+      const Eigen::Vector3d xyz(values[px], values[py], values[pz]);
+      if (!xyz.allFinite()) {
+        ++dropped;
+        continue;
+      }
+      cloud.xyz.push_back(xyz);
+      if (pi >= 0) cloud.intensity.push_back(static_cast<float>(values[pi]));
+      if (pr >= 0) cloud.ring.push_back(IntegerValue(values[pr], "ring", record, path));
+      if (pl >= 0) cloud.label.push_back(IntegerValue(values[pl], "label", record, path));
+    }
+    if (is_vertex) break;  // what follows the vertices is not needed
   }
-  return FromPclCloud(blob, path, vertices);
+  ReportNonFinitePoints(path, cloud, n, dropped);
+  return cloud;
 }
 
 float LittleEndianFloat(const char* p) {

@@ -447,5 +447,77 @@ TEST(CloudIo, BinaryBodyStartingWithAHeaderLineIsRefused) {
   EXPECT_EQ(ReadPointCloud(path).size(), 2u);
 }
 
+// Found by fuzz_pcd (SEGV inside pcl::PCDReader::read): PCL skips empty
+// header lines but ends its header at a line of blanks (here the lone '\r' of
+// a blank CRLF line), and then decodes the body with no fields. Refused, with
+// the line, before PCL sees the file.
+TEST(CloudIo, BlankPcdHeaderLineIsRefused) {
+  TempDir dir;
+  const std::string path = dir / "blank.pcd";
+  const std::string body = FloatBytes({1, 2, 3, 4, 5, 6});
+  const std::string rest = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA binary\n";
+  WriteFile(path, "VERSION .7\n\r\n" + rest + body);
+  std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "malformed header (line 2): a line holds only blanks");
+  WriteFile(path, "VERSION .7\n \t\n" + rest + body);
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "(line 2): a line holds only");
+  // Words that PCL and this reader would split differently.
+  WriteFile(path, "VERSION .7\nFIELDS x y\fz\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA binary\n" +
+                      body);
+  EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }),
+                  "(line 2): a vertical tab or form feed separates words");
+  // The control: an empty line (and CRLF line ends) read.
+  WriteFile(path, "VERSION .7\n\n" + rest + body);
+  EXPECT_EQ(ReadPointCloud(path).size(), 2u);
+  WriteFile(path, "VERSION .7\r\nFIELDS x y z\r\nSIZE 4 4 4\r\nTYPE F F F\r\nPOINTS 2\r\n"
+                  "DATA binary\r\n" + body);
+  EXPECT_EQ(ReadPointCloud(path).size(), 2u);
+}
+
+std::string IntBytes(const std::vector<int32_t>& values) {
+  std::string bytes(values.size() * 4, '\0');
+  std::memcpy(&bytes[0], values.data(), bytes.size());
+  return bytes;
+}
+
+// Found by fuzz_ply_cloud ("deadly signal": an assert in
+// pcl::PLYReader::vertexListPropertyContentCallback aborted the process): PCL
+// sizes every vertex by the first one's list lengths. PLY clouds are now read
+// by regcal's own bounds-checked reader, which reads past lists of any length
+// and ignores obj_info sizes (PCL asserted on those too).
+TEST(CloudIo, PlyVertexListsOfChangingLengthAreRead) {
+  TempDir dir;
+  const std::string path = dir / "lists.ply";
+  const std::string head =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nproperty list uchar int extra\n"
+      "property int label\nend_header\n";
+  const std::string body = FloatBytes({1, 2, 3}) + std::string(1, '\1') + IntBytes({7, 4}) +
+                           FloatBytes({4, 5, 6}) + std::string(1, '\1') + IntBytes({8, 5}) +
+                           FloatBytes({7, 8, 9}) + std::string(1, '\3') +
+                           IntBytes({1, 2, 3, 6});
+  WriteFile(path, head + body);
+  PointCloud cloud = ReadPointCloud(path);
+  ASSERT_EQ(cloud.size(), 3u);
+  EXPECT_EQ(cloud.xyz[2], Eigen::Vector3d(7, 8, 9));
+  EXPECT_EQ(cloud.label, (std::vector<int>{4, 5, 6}));
+
+  WriteFile(path,
+            "ply\nformat ascii 1.0\nobj_info num_cols 1\nobj_info num_rows 1\nelement vertex 3\n"
+            "property float x\nproperty float y\nproperty float z\nend_header\n"
+            "1 2 3\n4 5 6\n7 8 9\n");
+  cloud = ReadPointCloud(path);
+  ASSERT_EQ(cloud.size(), 3u);
+  EXPECT_EQ(cloud.xyz[1], Eigen::Vector3d(4, 5, 6));
+
+  // A list longer than the file: a regcal::Error naming the file and vertex.
+  WriteFile(path, head + body.substr(0, body.size() - 16) + std::string(1, '\xff') +
+                      IntBytes({1, 2}));
+  const std::string message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "vertex 2");
+}
+
 }  // namespace
 }  // namespace regcal

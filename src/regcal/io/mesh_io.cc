@@ -1,6 +1,7 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 //
-// PLY meshes are read by a small reader of our own rather than through
+// PLY meshes are read by a small reader of our own (internal::PlyBodyReader,
+// shared with the cloud reader) rather than through
 // pcl::io::loadPLYFile(pcl::PolygonMesh): PCL copies face indices without
 // checking them against the vertex count, accepts lists of any length without
 // telling us which face was bad, and goes through a PCLPointCloud2 copy of the
@@ -24,130 +25,13 @@
 #include "regcal/io/ply_header.h"
 
 namespace regcal {
-namespace {
 
+using internal::PlyBodyReader;
 using internal::PlyElement;
 using internal::PlyFormat;
 using internal::PlyHeader;
 using internal::PlyProperty;
 using internal::PlyType;
-
-// Sequential reader of the values of a PLY body (ascii tokens or binary
-// values of either byte order), bounds-checked: running past the end throws
-// a "truncated" error naming the element and record.
-class PlyBodyReader {
- public:
-  PlyBodyReader(const std::string& bytes, const PlyHeader& header, const std::string& path)
-      : bytes_(bytes), pos_(header.body_offset), format_(header.format), path_(path) {}
-
-  void SetContext(const std::string& element, uint64_t record) {
-    element_ = element;
-    record_ = record;
-  }
-
-  double Read(PlyType type) {
-    return format_ == PlyFormat::kAscii ? ReadAscii(type) : ReadBinary(type);
-  }
-
-  // A list length; refuses lengths that cannot fit in the rest of the file.
-  uint64_t ReadListLength(const PlyProperty& property) {
-    const double value = Read(property.count_type);
-    if (!(value >= 0.0)) Fail("has a negative list length");
-    const double item_bytes =
-        format_ == PlyFormat::kAscii ? 2.0 : internal::PlyTypeSize(property.type);
-    const double remaining = static_cast<double>(bytes_.size() - std::min(pos_, bytes_.size()));
-    if (value * item_bytes > remaining + item_bytes) {
-      if (value * item_bytes <= 2.0 * remaining + 1024.0) Truncated();
-      std::ostringstream s;
-      s << "has a list of " << std::fixed << std::setprecision(0) << value
-        << " items, more than the rest of the file can hold (corrupt)";
-      Fail(s.str());
-    }
-    return static_cast<uint64_t>(value);
-  }
-
-  [[noreturn]] void Fail(const std::string& what) const {
-    std::ostringstream s;
-    s << "PLY file '" << path_ << "': " << element_ << " " << record_ << " " << what
-      << "; re-export the file";
-    throw Error(s.str());
-  }
-
- private:
-  [[noreturn]] void Truncated() const {
-    std::ostringstream s;
-    s << "PLY file '" << path_ << "' ends inside " << element_ << " " << record_
-      << "; the file is truncated, copy it again";
-    throw Error(s.str());
-  }
-
-  double ReadAscii(PlyType type) {
-    while (pos_ < bytes_.size() && std::isspace(static_cast<unsigned char>(bytes_[pos_]))) ++pos_;
-    if (pos_ >= bytes_.size()) Truncated();
-    size_t end = pos_;
-    while (end < bytes_.size() && !std::isspace(static_cast<unsigned char>(bytes_[end]))) ++end;
-    const char* first = bytes_.data() + pos_;
-    if (*first == '+') ++first;
-    double value = 0.0;
-    const auto result = std::from_chars(first, bytes_.data() + end, value);
-    const std::string token = bytes_.substr(pos_, end - pos_);
-    pos_ = end;
-    if (result.ec != std::errc() || result.ptr != bytes_.data() + end) {
-      Fail("holds '" + token + "' where a number is expected");
-    }
-    if (type != PlyType::kFloat32 && type != PlyType::kFloat64 && value != std::floor(value)) {
-      Fail("holds '" + token + "' where an integer is expected");
-    }
-    return value;
-  }
-
-  template <typename T>
-  double Decode() {
-    char raw[sizeof(T)];
-    std::memcpy(raw, bytes_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    const bool file_little = format_ == PlyFormat::kBinaryLittleEndian;
-    if (file_little != internal::kHostIsLittleEndian) {
-      for (size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(raw[i], raw[sizeof(T) - 1 - i]);
-    }
-    T value;
-    std::memcpy(&value, raw, sizeof(T));
-    return static_cast<double>(value);
-  }
-
-  double ReadBinary(PlyType type) {
-    const size_t size = static_cast<size_t>(internal::PlyTypeSize(type));
-    if (pos_ + size > bytes_.size()) Truncated();
-    switch (type) {
-      case PlyType::kInt8:
-        return Decode<int8_t>();
-      case PlyType::kUint8:
-        return Decode<uint8_t>();
-      case PlyType::kInt16:
-        return Decode<int16_t>();
-      case PlyType::kUint16:
-        return Decode<uint16_t>();
-      case PlyType::kInt32:
-        return Decode<int32_t>();
-      case PlyType::kUint32:
-        return Decode<uint32_t>();
-      case PlyType::kFloat32:
-        return Decode<float>();
-      case PlyType::kFloat64:
-        return Decode<double>();
-    }
-    return 0.0;
-  }
-
-  const std::string& bytes_;
-  size_t pos_;
-  PlyFormat format_;
-  const std::string& path_;
-  std::string element_ = "header";
-  uint64_t record_ = 0;
-};
-
-}  // namespace
 
 TriangleMesh ReadPlyMesh(const std::string& path) {
   const PlyHeader header = internal::ReadPlyHeader(path);

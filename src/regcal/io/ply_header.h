@@ -62,6 +62,41 @@ PlyHeader ReadPlyHeader(const std::string& path);
 // body that is merely too short (a truncated file).
 void CheckPlyBodySize(const PlyHeader& header, const std::string& path);
 
+// Sequential reader of the values of a PLY body (ascii tokens or binary
+// values of either byte order), bounds-checked: running past the end throws
+// a "truncated" error naming the element and record. Used for meshes and
+// clouds alike, so that PCL's PLY parser never sees a file (it asserts, i.e.
+// aborts, on records it did not expect; found by fuzz_ply_cloud).
+class PlyBodyReader {
+ public:
+  // `bytes` is the whole file; reading starts at header.body_offset.
+  PlyBodyReader(const std::string& bytes, const PlyHeader& header, const std::string& path);
+
+  // Names the element and record in messages.
+  void SetContext(const std::string& element, uint64_t record);
+
+  double Read(PlyType type);
+
+  // A list length; refuses lengths that cannot fit in the rest of the file.
+  uint64_t ReadListLength(const PlyProperty& property);
+
+  [[noreturn]] void Fail(const std::string& what) const;
+
+ private:
+  [[noreturn]] void Truncated() const;
+  double ReadAscii(PlyType type);
+  template <typename T>
+  double Decode();
+  double ReadBinary(PlyType type);
+
+  const std::string& bytes_;
+  size_t pos_;
+  PlyFormat format_;
+  const std::string& path_;
+  std::string element_ = "header";
+  uint64_t record_ = 0;
+};
+
 constexpr bool kHostIsLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
 
 // Appends the bytes of `value` to `out` in little-endian order.

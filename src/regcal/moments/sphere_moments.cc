@@ -136,38 +136,54 @@ SphereCubature BuildSphereCubature(const std::vector<Eigen::Vector3d>& vertices,
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& e : outline_edges) c += vertices[e.first];
   c /= static_cast<double>(outline_edges.size());
-  // Chain the oriented edges into loops: next[from] = to.
-  std::vector<int> next(vertices.size(), -1);
-  for (const auto& e : outline_edges) next[e.first] = e.second;
-  std::vector<uint8_t> used(vertices.size(), 0);
+  // Chain the oriented edges into walks (p_0, p_1, ..., p_E), edge i from
+  // p_i to p_i+1, each edge used once. A vertex may start several edges
+  // (an outline that touches itself at a corner, as the cell union of a
+  // scan does where two runs meet diagonally): the walk takes any unused
+  // one, so every edge is still integrated exactly once; by Green's theorem
+  // the fan of the edges gives the region whatever the grouping.
+  std::vector<std::vector<int>> outgoing(vertices.size());
+  for (size_t e = 0; e < outline_edges.size(); ++e)
+    outgoing[outline_edges[e].first].push_back(static_cast<int>(e));
+  std::vector<size_t> next_outgoing(vertices.size(), 0);
+  std::vector<uint8_t> edge_used(outline_edges.size(), 0);
   const double max_chord = max_chord_deg * 3.14159265358979323846 / 180.0;
   auto angle = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
     const Eigen::Vector3d u = (p - viewpoint).normalized(), v = (q - viewpoint).normalized();
     return std::atan2(u.cross(v).norm(), u.dot(v));
   };
-  for (const auto& e : outline_edges) {
-    if (used[e.first]) continue;
-    // Walk one loop from e.first.
-    std::vector<int> loop;
-    for (int v = e.first; v >= 0 && !used[v]; v = next[v]) {
-      used[v] = 1;
-      loop.push_back(v);
+  for (size_t first = 0; first < outline_edges.size(); ++first) {
+    if (edge_used[first]) continue;
+    std::vector<int> walk = {outline_edges[first].first};
+    for (int e = static_cast<int>(first); e >= 0;) {
+      edge_used[e] = 1;
+      const int to = outline_edges[e].second;
+      walk.push_back(to);
+      e = -1;
+      while (next_outgoing[to] < outgoing[to].size()) {
+        const int candidate = outgoing[to][next_outgoing[to]++];
+        if (!edge_used[candidate]) {
+          e = candidate;
+          break;
+        }
+      }
     }
-    const size_t m = loop.size();
+    const size_t num_edges = walk.size() - 1;
     size_t i = 0;
-    while (i < m) {
-      // Extend the chord from loop[i] while it subtends at most max_chord.
+    while (i < num_edges) {
+      // Extend the chord from p_i while it subtends at most max_chord; every
+      // vertex of the chord stays within max_chord of its start, so that the
+      // correction triangles are small.
       size_t j = i + 1;
-      // Every vertex of the chord stays within max_chord of its start, so
-      // that the correction triangles are small.
-      while (j < m && j - i < 64 && angle(vertices[loop[i]], vertices[loop[j]]) <= max_chord &&
-             angle(vertices[loop[i]], vertices[loop[(j + 1) % m]]) <= max_chord)
+      while (j < num_edges && j - i < 64 &&
+             angle(vertices[walk[i]], vertices[walk[j]]) <= max_chord &&
+             angle(vertices[walk[i]], vertices[walk[j + 1]]) <= max_chord)
         ++j;
-      const Eigen::Vector3d& a = vertices[loop[i]];
-      const Eigen::Vector3d& b = vertices[loop[j % m]];
+      const Eigen::Vector3d& a = vertices[walk[i]];
+      const Eigen::Vector3d& b = vertices[walk[j]];
       AppendAdaptive(c, a, b, normal, viewpoint, 0, &out);
       for (size_t k = i + 1; k < j; ++k)
-        AppendSmallTriangle(a, vertices[loop[k]], vertices[loop[(k + 1) % m]], normal, &out);
+        AppendSmallTriangle(a, vertices[walk[k]], vertices[walk[k + 1]], normal, &out);
       i = j;
     }
   }
@@ -175,8 +191,9 @@ SphereCubature BuildSphereCubature(const std::vector<Eigen::Vector3d>& vertices,
 }
 
 Moments17 MaskSphereMoments(const cv::Mat1b& mask, const Camera& camera, int boundary_subdivision,
-                            long long* invalid_pixels) {
+                            long long* invalid_pixels, Matrix17d* covariance) {
   Moments17 sum{};
+  if (covariance) covariance->setZero();
   long long invalid = 0;
   const cv::Rect box = cv::boundingRect(mask);
   if (box.area() == 0) {
@@ -219,6 +236,22 @@ Moments17 MaskSphereMoments(const cv::Mat1b& mask, const Camera& camera, int bou
       }
       const bool boundary = u == 0 || v == 0 || u + 1 >= mask.cols || v + 1 >= mask.rows ||
                             !row[u - 1] || !row[u + 1] || !mask(v - 1, u) || !mask(v + 1, u);
+      // Outline pixel: a 4-neighbour inside the image is outside the mask
+      // (the image border itself is a pixel boundary, sampled exactly).
+      if (covariance && boundary &&
+          ((u > 0 && !row[u - 1]) || (u + 1 < mask.cols && !row[u + 1]) ||
+           (v > 0 && !mask(v - 1, u)) || (v + 1 < mask.rows && !mask(v + 1, u)))) {
+        const Eigen::Vector3d& c00 = corner[i00];
+        const Eigen::Vector3d& c10 = corner[i00 + 1];
+        const Eigen::Vector3d& c11 = corner[i01 + 1];
+        const Eigen::Vector3d& c01 = corner[i01];
+        const double omega =
+            std::abs(TriangleSolidAngle(c00, c10, c11) + TriangleSolidAngle(c00, c11, c01));
+        const Eigen::Vector3d s = (c00 + c10 + c11 + c01).normalized();
+        Eigen::Matrix<double, kNumSphereMoments, 1> phi;
+        SphereMonomials(s.data(), phi.data());
+        covariance->selfadjointView<Eigen::Lower>().rankUpdate(phi, omega * omega / 12.0);
+      }
       if (!boundary || sub == 1) {
         add_quad(corner[i00], corner[i00 + 1], corner[i01 + 1], corner[i01]);
         continue;
@@ -245,7 +278,54 @@ Moments17 MaskSphereMoments(const cv::Mat1b& mask, const Camera& camera, int bou
     }
   }
   if (invalid_pixels) *invalid_pixels = invalid;
+  if (covariance) *covariance = covariance->selfadjointView<Eigen::Lower>();
   return sum;
+}
+
+Matrix17d ScanOutlineMomentCovariance(const std::vector<Eigen::Vector3d>& vertices,
+                                      const std::vector<std::pair<int, int>>& outline_edges,
+                                      const Eigen::Vector3d& normal, double azimuth_step,
+                                      double elevation_step, const Eigen::Matrix3d& rotation,
+                                      const Eigen::Vector3d& camera_centre) {
+  Matrix17d c = Matrix17d::Zero();
+  if (!(azimuth_step > 0 && elevation_step > 0)) return c;
+  auto azimuth = [](const Eigen::Vector3d& x) { return std::atan2(x.y(), x.x()); };
+  auto elevation = [](const Eigen::Vector3d& x) { return std::atan2(x.z(), x.head<2>().norm()); };
+  Eigen::Matrix<double, kNumSphereMoments, 1> phi;
+  for (const auto& [ia, ib] : outline_edges) {
+    const Eigen::Vector3d& a = vertices[ia];
+    const Eigen::Vector3d& b = vertices[ib];
+    double d_azimuth = std::abs(azimuth(b) - azimuth(a));
+    if (d_azimuth > 3.14159265358979323846) d_azimuth = 2 * 3.14159265358979323846 - d_azimuth;
+    const double d_elevation = std::abs(elevation(b) - elevation(a));
+    const double cells = d_azimuth / azimuth_step + d_elevation / elevation_step;
+    const Eigen::Vector3d x = 0.5 * (a + b);
+    const Eigen::Vector3d y = x - camera_centre;
+    const double nx = std::abs(normal.dot(x)), ny = std::abs(normal.dot(y));
+    if (!(nx > 0) || !(y.norm() > 0)) continue;
+    const double omega = azimuth_step * elevation_step * std::cos(elevation(x)) *
+                         std::pow(x.norm(), 3) / nx * ny / std::pow(y.norm(), 3);
+    const Eigen::Vector3d s = (rotation * y).normalized();
+    SphereMonomials(s.data(), phi.data());
+    c.selfadjointView<Eigen::Lower>().rankUpdate(phi, cells * omega * omega / 12.0);
+  }
+  c = c.selfadjointView<Eigen::Lower>();
+  return c;
+}
+
+MomentWhitening WhiteningFromCovariance(const Matrix17d& covariance, double floor_fraction) {
+  MomentWhitening out;
+  Eigen::SelfAdjointEigenSolver<Matrix17d> eig(covariance);
+  const double max_ev = eig.eigenvalues().maxCoeff();
+  if (!(max_ev > 0)) return out;
+  const double floor = floor_fraction * max_ev;
+  out.effective_count = 0;
+  for (int i = 0; i < kNumSphereMoments; ++i) {
+    const double ev = std::max(eig.eigenvalues()[i], floor);
+    out.effective_count += std::min(1.0, std::max(0.0, eig.eigenvalues()[i]) / floor);
+    out.w.row(i) = eig.eigenvectors().col(i).transpose() / std::sqrt(ev);
+  }
+  return out;
 }
 
 }  // namespace regcal

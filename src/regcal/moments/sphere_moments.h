@@ -23,6 +23,7 @@ namespace regcal {
 
 constexpr int kNumSphereMoments = 17;
 using Moments17 = std::array<double, kNumSphereMoments>;
+using Matrix17d = Eigen::Matrix<double, kNumSphereMoments, kNumSphereMoments>;
 
 // The exponents (l, m, n) of the 17 monomials, in a fixed order (w = 1 first).
 const std::array<std::array<int, 3>, kNumSphereMoments>& SphereMonomialExponents();
@@ -92,7 +93,9 @@ bool TriangleRuleOrders(const Eigen::Vector3d& c, const Eigen::Vector3d& a,
 // grouped into chords (a_i .. a_j) subtending at most `max_chord_deg` at the
 // viewpoint: the chord's triangle (c, a_i, a_j) takes the Gauss rule, the
 // thin correction triangles (a_i, a_k, a_k+1) between chord and outline a
-// 3-point rule. Triangles that are too large are subdivided.
+// 3-point rule. Triangles that are too large are subdivided. The edges are
+// chained edge by edge, so an outline that passes a vertex twice (touching
+// itself at a corner) keeps every edge.
 SphereCubature BuildSphereCubature(const std::vector<Eigen::Vector3d>& vertices,
                                    const std::vector<std::pair<int, int>>& outline_edges,
                                    const Eigen::Vector3d& normal, const Eigen::Vector3d& viewpoint,
@@ -132,7 +135,51 @@ void SphereRegionMoments(const SphereCubature& cubature, const Eigen::Vector3d& 
 // on the mask's boundary are split into `boundary_subdivision`^2 sub-pixels.
 // Pixels without a ray (outside the model's valid field) are skipped and
 // counted in *invalid_pixels.
+//
+// When `covariance` is given it receives the covariance of L_k's error
+// against the moments of the true (continuous) region, from the
+// rasterisation of its outline: each outline pixel (a mask pixel with a
+// 4-neighbour outside the mask, inside the image) is covered by the true
+// region to a fraction f, but counts 0 or 1, an error uniform over one
+// pixel (variance 1/12) and independent from pixel to pixel, so
+//   C_img = sum over outline pixels p of w(s_p) w(s_p)^T dOmega_p^2 / 12.
 Moments17 MaskSphereMoments(const cv::Mat1b& mask, const Camera& camera,
-                            int boundary_subdivision = 2, long long* invalid_pixels = nullptr);
+                            int boundary_subdivision = 2, long long* invalid_pixels = nullptr,
+                            Matrix17d* covariance = nullptr);
+
+// Covariance of R_k's error for a region sampled by a spinning lidar (scan
+// pattern `scan`, sensor at the lidar origin), from the sampling of its
+// outline: the outline of the cell union (SPEC §3) lies on cell boundaries,
+// off the true outline by a uniform fraction of a cell, independently from
+// cell to cell. An outline edge (a, b) crosses
+//   n_e = |d azimuth| / azimuth_step + |d elevation| / elevation_step
+// cells, each an error of variance dOmega_cell^2 / 12 where dOmega_cell is
+// the solid angle, seen from the camera, of the cell's patch of the plane,
+//   dOmega_cell = azimuth_step elevation_step cos(el) |X|^3 / |n . X|
+//                 * |n . (X - c)| / |X - c|^3   (X on the plane, c the camera centre),
+// at the edge's midpoint X and in the direction s = R (X - c) / |X - c|:
+//   C_lidar = sum over edges e of n_e w(s_e) w(s_e)^T dOmega_cell(X_e)^2 / 12.
+// Vertices and the plane normal n are in the lidar frame; R is the rotation
+// of cam_from_lidar and c the camera centre in the lidar frame.
+Matrix17d ScanOutlineMomentCovariance(const std::vector<Eigen::Vector3d>& vertices,
+                                      const std::vector<std::pair<int, int>>& outline_edges,
+                                      const Eigen::Vector3d& normal, double azimuth_step,
+                                      double elevation_step, const Eigen::Matrix3d& rotation,
+                                      const Eigen::Vector3d& camera_centre);
+
+// Generalised least squares for one region (the ML estimate for Gaussian
+// moment errors): with C = V diag(lambda) V^T, the residual r = M - L is
+// whitened as W r, W = diag(max(lambda, floor_fraction lambda_max))^-1/2 V^T,
+// so that W r has about unit covariance (exactly where lambda is above the
+// floor). The floor regularises the directions that carry less sampling
+// error than the model and the cubature resolve (one is exactly null: the
+// moments of s1^2 + s2^2 + s3^2 and of 1 agree on both sides).
+struct MomentWhitening {
+  Matrix17d w = Matrix17d::Identity();
+  // sum over eigenvalues of min(1, lambda / floor): the number of
+  // unit-variance residuals W r holds (for the residual variance).
+  double effective_count = kNumSphereMoments;
+};
+MomentWhitening WhiteningFromCovariance(const Matrix17d& covariance, double floor_fraction);
 
 }  // namespace regcal

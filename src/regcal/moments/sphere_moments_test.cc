@@ -100,6 +100,69 @@ TEST(SphereMoments, OutlineCubatureOfAFineMeshMatchesPerTriangleSolidAngles) {
     EXPECT_NEAR(m[k], reference[k], 1e-7 * reference[0]) << "monomial " << k;
 }
 
+TEST(SphereMoments, OutlineThatTouchesItselfAtACornerCountsEveryEdge) {
+  // Two unit squares on the plane z = 5 sharing the corner (0, 0, 5), one
+  // outline of 8 edges through it twice (the cell union of a scan does this
+  // where two runs meet diagonally): the cubature must take both loops.
+  const Eigen::Vector3d n(0, 0, -1);  // towards the camera at the origin
+  const std::vector<Eigen::Vector3d> v = {{0, 0, 5},  {1, 0, 5},   {1, 1, 5},  {0, 1, 5},
+                                          {-1, 0, 5}, {-1, -1, 5}, {0, -1, 5}};
+  // Counter-clockwise about n (clockwise seen from +z).
+  const std::vector<std::pair<int, int>> edges = {{0, 3}, {3, 2}, {2, 1}, {1, 0},
+                                                  {0, 6}, {6, 5}, {5, 4}, {4, 0}};
+  const SphereCubature cub = BuildSphereCubature(v, edges, n, Eigen::Vector3d::Zero());
+  const double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {0, 0, 0};
+  double m[kNumSphereMoments];
+  SphereRegionMoments(cub, n, n.dot(v[0]), r, t, m);
+  const double omega = std::abs(TriangleSolidAngle(v[0], v[1], v[2])) +
+                       std::abs(TriangleSolidAngle(v[0], v[2], v[3])) +
+                       std::abs(TriangleSolidAngle(v[0], v[4], v[5])) +
+                       std::abs(TriangleSolidAngle(v[0], v[5], v[6]));
+  EXPECT_NEAR(std::abs(m[0]), omega, 1e-7 * omega);
+}
+
+TEST(SphereMoments, MaskCovarianceIsTheSumOverOutlinePixels) {
+  // A 3 x 3 square: its 8 outline pixels (all but the centre) each add
+  // w w^T dOmega^2 / 12; the trace is positive and the area's variance is
+  // sum dOmega_p^2 / 12.
+  const Camera camera = Camera::Pinhole(40, 30, 50, 50, 20, 15);
+  cv::Mat1b mask = cv::Mat1b::zeros(30, 40);
+  mask(cv::Rect(10, 10, 3, 3)).setTo(255);
+  Matrix17d c;
+  MaskSphereMoments(mask, camera, 1, nullptr, &c);
+  double expected = 0;
+  for (int v = 10; v < 13; ++v)
+    for (int u = 10; u < 13; ++u) {
+      if (u == 11 && v == 11) continue;
+      Eigen::Vector3d k[4];
+      camera.Unproject(Eigen::Vector2d(u - 0.5, v - 0.5), &k[0]);
+      camera.Unproject(Eigen::Vector2d(u + 0.5, v - 0.5), &k[1]);
+      camera.Unproject(Eigen::Vector2d(u + 0.5, v + 0.5), &k[2]);
+      camera.Unproject(Eigen::Vector2d(u - 0.5, v + 0.5), &k[3]);
+      const double omega =
+          std::abs(TriangleSolidAngle(k[0], k[1], k[2]) + TriangleSolidAngle(k[0], k[2], k[3]));
+      expected += omega * omega / 12.0;
+    }
+  EXPECT_NEAR(c(0, 0), expected, 1e-12 * expected);
+  EXPECT_LT((c - c.transpose()).norm(), 1e-20);
+}
+
+TEST(SphereMoments, WhiteningGivesUnitCovarianceAboveTheFloor) {
+  // C = A A^T of rank 10: W C W^T is the identity on the 10 directions above
+  // the floor and below 1 elsewhere; the effective count is 10 (plus the
+  // floored directions' share).
+  Eigen::Matrix<double, kNumSphereMoments, 10> a;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  for (int i = 0; i < a.size(); ++i) a.data()[i] = g(rng);
+  const Matrix17d c = a * a.transpose();
+  const MomentWhitening w = WhiteningFromCovariance(c, 1e-6);
+  const Matrix17d white = w.w * c * w.w.transpose();
+  EXPECT_NEAR(white.trace(), 10.0, 1e-6);
+  EXPECT_NEAR(w.effective_count, 10.0, 1e-6);
+  for (int i = 0; i < kNumSphereMoments; ++i) EXPECT_LE(white(i, i), 1.0 + 1e-9);
+}
+
 TEST(SphereMoments, PinholeMaskSolidAngleIsExact) {
   // Under a pinhole camera the pixel edges are great circles, so the pixels
   // of a rectangle add up to the solid angle of its corner rays exactly.

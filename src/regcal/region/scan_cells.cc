@@ -82,19 +82,40 @@ bool BuildScanCellRegion(const std::vector<Eigen::Vector3d>& points,
   // most 1.5 steps apart) share the midpoint; an outermost ring extends by
   // half a step, or not at all on the sensor's first / last ring.
   std::vector<double> band_lo(num_rings), band_hi(num_rings);
+  // Sensors with uneven ring spacing (dense near the horizon, sparse toward
+  // the ground) have a local step larger than the median `de`: two rings
+  // are neighbours when their gap is at most 1.5 times de or 1.5 times a
+  // neighbouring gap (a missing ring doubles the gap; an uneven sensor
+  // changes it gradually), and an outermost ring extends by half its local
+  // step.
+  std::vector<double> gap(std::max(0, num_rings - 1));
+  for (int r = 0; r + 1 < num_rings; ++r) gap[r] = ring_elevation[r + 1] - ring_elevation[r];
+  auto neighbours = [&](int r) {  // rings r and r + 1
+    double local = de;
+    if (r > 0) local = std::max(local, gap[r - 1]);
+    if (r + 2 < num_rings) local = std::max(local, gap[r + 1]);
+    return gap[r] <= 1.5 * local;
+  };
+  auto local_step = [&](int r) {
+    double step = de;
+    if (r > 0 && neighbours(r - 1)) step = std::max(step, gap[r - 1]);
+    if (r + 1 < num_rings && neighbours(r)) step = std::max(step, gap[r]);
+    return step;
+  };
   std::vector<bool> joined_below(num_rings, false);
   for (int r = 0; r < num_rings; ++r) {
     const double e = ring_elevation[r];
-    if (r > 0 && e - ring_elevation[r - 1] <= 1.5 * de) {
+    const double half = 0.5 * local_step(r);
+    if (r > 0 && neighbours(r - 1)) {
       band_lo[r] = 0.5 * (e + ring_elevation[r - 1]);
       joined_below[r] = true;
     } else {
-      band_lo[r] = e <= scan.sensor_min_elevation + 0.5 * de ? e : e - 0.5 * de;
+      band_lo[r] = e <= scan.sensor_min_elevation + half ? e : e - half;
     }
-    if (r + 1 < num_rings && ring_elevation[r + 1] - e <= 1.5 * de) {
+    if (r + 1 < num_rings && neighbours(r)) {
       band_hi[r] = 0.5 * (e + ring_elevation[r + 1]);
     } else {
-      band_hi[r] = e >= scan.sensor_max_elevation - 0.5 * de ? e : e + 0.5 * de;
+      band_hi[r] = e >= scan.sensor_max_elevation - half ? e : e + half;
     }
   }
 

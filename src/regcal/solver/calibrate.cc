@@ -45,6 +45,12 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 // so sigma = sqrt(4 sqrt(n) / 12) / n = 0.58 n^(-3/4).
 double SamplingError(double n) { return n > 0 ? 0.58 * std::pow(n, -0.75) : 0.0; }
 
+// Sphere formulation: eigenvalues of a region's moment covariance are
+// floored at this fraction of the largest before whitening
+// (WhiteningFromCovariance). Measured on the issue-3 scenes (docs/
+// benchmarks.md): 1e-4 .. 1e-10 give about the same accuracy.
+constexpr double kWhiteningFloor = 1e-5;
+
 struct PreparedRegion {
   const RegionPair* pair = nullptr;
   std::string label;  // "region 'wall' (frame 2)"
@@ -53,6 +59,7 @@ struct PreparedRegion {
   double weight = 1.0;
   NormalisedMask mask;      // perspective formulation
   Moments17 sphere_mask{};  // sphere formulation
+  Matrix17d sphere_mask_covariance = Matrix17d::Zero();  // of sphere_mask, from its outline
   // Compact outline: vertex positions (lidar frame) and oriented edges.
   std::vector<Eigen::Vector3d> outline_vertices;
   std::vector<std::pair<int, int>> outline_edges;
@@ -89,7 +96,7 @@ PreparedRegion PrepareRegion(const Camera& camera, const RegionPair& pair, int f
   }
   if (sphere) {
     long long invalid = 0;
-    r.sphere_mask = MaskSphereMoments(pair.mask, camera, 2, &invalid);
+    r.sphere_mask = MaskSphereMoments(pair.mask, camera, 2, &invalid, &r.sphere_mask_covariance);
     if (invalid == r.mask_pixels) {
       throw Error(r.label + ": every mask pixel lies outside the camera model's valid field of "
                             "view; check the camera file or the mask");
@@ -259,6 +266,14 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   double mean_weight = 0;
   for (const auto& r : regions) mean_weight += r.weight / regions.size();
   for (auto& r : regions) r.weight /= mean_weight;
+  // Sphere formulation: generalised least squares instead (whitened = true),
+  // each region's 17 residuals whitened by the covariance of its sampling
+  // errors (image outline and, for a scan, lidar outline), see
+  // SphereRegionCost; the common factor 1 / mean_weight keeps the residuals
+  // in the units above (about the relative moment error times the region's
+  // weight). whitened = false: the scalar weights above (the coarse solve).
+  const Eigen::Vector3d initial_camera_centre = initial_cam_from_lidar.TargetOriginInSource();
+  std::vector<double> whitened_count(regions.size(), kNumSphereMoments);
   // The perspective image moments under N2, computed once (every residual
   // block built below reuses them).
   std::vector<Moments16> mask_moments(regions.size());
@@ -271,7 +286,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
 
   // 4. Residual blocks; the pose is R = exp(omega) R0, t' (normalised).
   const Rigid3d initial_normalised = n3.ToNormalised(initial_cam_from_lidar);
-  auto build_costs = [&](const Eigen::Matrix3d& r0) {
+  auto build_costs = [&](const Eigen::Matrix3d& r0, bool whitened = true) {
     std::vector<ceres::CostFunction*> costs;
     for (size_t i = 0; i < regions.size(); ++i) {
       const PreparedRegion& r = regions[i];
@@ -281,9 +296,21 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
         for (auto& p : rotated.points) p = r0 * p;
         const Plane& plane = r.pair->lidar.plane;
         const double offset = n3.scale * (plane.offset - plane.normal.dot(n3.centre));
+        Matrix17d covariance = r.sphere_mask_covariance;
+        const ScanPattern& scan = r.pair->lidar.scan;
+        if (scan.valid())
+          covariance += ScanOutlineMomentCovariance(r.outline_vertices, r.outline_edges,
+                                                    plane.normal, scan.azimuth_step,
+                                                    scan.elevation_step, r0, initial_camera_centre);
+        MomentWhitening whitening = WhiteningFromCovariance(covariance, kWhiteningFloor);
+        if (whitened) {
+          whitened_count[i] = whitening.effective_count;
+        } else {
+          whitening.w = Matrix17d::Identity() * (r.weight * mean_weight / r.sphere_mask[0]);
+        }
         costs.push_back(new ceres::AutoDiffCostFunction<SphereRegionCost, kNumSphereMoments, 3, 3>(
             new SphereRegionCost(std::move(rotated), r0 * plane.normal, offset, r.sphere_mask,
-                                 r.sphere_mask[0] / r.weight)));
+                                 whitening.w / mean_weight)));
       } else {
         std::vector<Eigen::Vector3d> rotated;
         rotated.reserve(r.outline_vertices.size());
@@ -302,8 +329,17 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
                        initial_normalised.translation.z()};
   const Eigen::Matrix3d r0 = initial_normalised.RotationMatrix();
   ceres::Problem problem;
-  for (ceres::CostFunction* cost : build_costs(r0)) {
-    problem.AddResidualBlock(cost, nullptr, omega, t_prime);
+  // Per-region loss: Cauchy rho(s) = a^2 log(1 + s / a^2) with a = the
+  // robust scale times the region's weight (its residual is weight times the
+  // relative moment error).
+  auto region_loss = [&](size_t i) -> ceres::LossFunction* {
+    if (!(options.robust_relative_error > 0.0)) return nullptr;
+    return new ceres::CauchyLoss(options.robust_relative_error * regions[i].weight);
+  };
+  {
+    const std::vector<ceres::CostFunction*> costs = build_costs(r0);
+    for (size_t i = 0; i < costs.size(); ++i)
+      problem.AddResidualBlock(costs[i], region_loss(i), omega, t_prime);
   }
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
@@ -316,18 +352,32 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   solver_options.num_threads = 1;
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  {
-    double initial_cost = 0;
-    if (!problem.Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
-                          nullptr)) {
-      throw Error("a region projects behind the camera at the initial pose; check the initial "
-                  "cam_from_lidar");
+  double initial_cost = 0;
+  if (!problem.Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
+                        nullptr)) {
+    throw Error("a region projects behind the camera at the initial pose; check the initial "
+                "cam_from_lidar");
+  }
+  // Sphere formulation: a coarse solve with the scalar weights first; the
+  // whitened cost's high-order directions make its basin narrower (from
+  // 20 deg / 1 m off, 2 of 20 fisheye scenes went astray that the scalar
+  // weights bring home), so the whitened solve starts from its solution.
+  int coarse_iterations = 0;
+  if (sphere) {
+    ceres::Problem coarse;
+    {
+      const std::vector<ceres::CostFunction*> costs = build_costs(r0, false);
+      for (size_t i = 0; i < costs.size(); ++i)
+        coarse.AddResidualBlock(costs[i], region_loss(i), omega, t_prime);
     }
+    ceres::Solver::Summary coarse_summary;
+    ceres::Solve(solver_options, &coarse, &coarse_summary);
+    coarse_iterations = static_cast<int>(coarse_summary.iterations.size()) - 1;
   }
   ceres::Solve(solver_options, &problem, &summary);
 
-  report.solver.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  report.solver.initial_cost = summary.initial_cost;
+  report.solver.iterations = coarse_iterations + static_cast<int>(summary.iterations.size()) - 1;
+  report.solver.initial_cost = initial_cost;
   report.solver.final_cost = summary.final_cost;
   report.solver.converged = summary.termination_type == ceres::CONVERGENCE;
   report.solver.message = summary.message;
@@ -349,8 +399,10 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   double omega0[3] = {0, 0, 0};
   double t_final[3] = {t_prime[0], t_prime[1], t_prime[2]};
   ceres::Problem local;
-  for (ceres::CostFunction* cost : build_costs(r_final)) {
-    local.AddResidualBlock(cost, nullptr, omega0, t_final);
+  {
+    const std::vector<ceres::CostFunction*> costs = build_costs(r_final);
+    for (size_t i = 0; i < costs.size(); ++i)
+      local.AddResidualBlock(costs[i], region_loss(i), omega0, t_final);
   }
   double cost = 0;
   std::vector<double> residuals;
@@ -405,10 +457,21 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
     //   Sigma = (m / m_eff) * (2 cost / (m_eff - 6)) * (J^T J)^-1,
     // m_eff = kEffectivePerRegion * regions (at least 7). On synthetic scans
     // this brings the median |error| / sigma to about 0.7, as for a Gaussian.
+    //
+    // The sphere formulation whitens each region's residuals by their
+    // predicted covariance (generalised least squares): they are then
+    // independent, and m_eff is the number of unit-variance residuals,
+    //   Sigma = (2 cost / (m_eff - 6)) (J^T J)^-1,  m_eff = sum of effective_count.
     constexpr double kEffectivePerRegion = 4.0;
     const double m = crs.num_rows;
-    const double m_eff = std::max(7.0, kEffectivePerRegion * regions.size());
-    const double sigma2 = (m / m_eff) * 2.0 * cost / (m_eff - 6.0);
+    double m_eff = std::max(7.0, kEffectivePerRegion * regions.size());
+    double sigma2 = (m / m_eff) * 2.0 * cost / (m_eff - 6.0);
+    if (sphere) {
+      m_eff = 0;
+      for (double count : whitened_count) m_eff += count;
+      m_eff = std::max(7.0, m_eff);
+      sigma2 = 2.0 * cost / (m_eff - 6.0);
+    }
     cov_normalised *= sigma2;
   } else {
     report.warnings.push_back("the covariance could not be computed (rank-deficient Jacobian)");

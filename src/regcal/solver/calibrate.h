@@ -33,6 +33,10 @@ struct SolveOptions {
   double edge_on_deg = 84.0;
   // Several regions whose normals all lie within this angle are parallel.
   double parallel_deg = 2.0;
+  // > 0: a Cauchy loss on each region's residual, of scale this relative
+  // moment error (residual / region weight), so that one wrong pair cannot
+  // drag the pose away (SPEC §6); 0: plain least squares.
+  double robust_relative_error = 0.0;
 };
 
 // Throws regcal::Error for bad input (a region behind the camera, an empty

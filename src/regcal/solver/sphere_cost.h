@@ -13,19 +13,21 @@
 
 namespace regcal {
 
-// r_k(omega, t) = (R_k(R, t) - L_k) / scale, R = exp(omega) R0, where R_k is
+// r_k(omega, t) = W_k (R_k(R, t) - L_k), R = exp(omega) R0, where R_k is
 // the lidar region's integral on the sphere (SphereRegionMoments over its
-// outline cubature) and L_k the mask's (MaskSphereMoments).
+// outline cubature), L_k the mask's (MaskSphereMoments) and W_k the
+// whitening of the region's 17 correlated moment errors (generalised least
+// squares, WhiteningFromCovariance).
 struct SphereRegionCost {
   // `rotated` holds the cubature with its points multiplied by R0, and
   // `rotated_normal` = R0 n; the plane offset is unchanged by a rotation.
   SphereRegionCost(SphereCubature rotated, const Eigen::Vector3d& rotated_normal, double offset,
-                   const Moments17& image_moments, double scale)
+                   const Moments17& image_moments, const Matrix17d& whitening)
       : cubature_(std::move(rotated)),
         normal_(rotated_normal),
         offset_(offset),
         target_(image_moments),
-        inv_scale_(1.0 / scale) {}
+        whitening_(whitening) {}
 
   template <typename T>
   bool operator()(const T* omega, const T* t, T* residuals) const {
@@ -33,7 +35,12 @@ struct SphereRegionCost {
     RotationVectorToMatrix(omega, r);
     T m[kNumSphereMoments];
     SphereRegionMoments(cubature_, normal_, offset_, r, t, m);
-    for (int k = 0; k < kNumSphereMoments; ++k) residuals[k] = (m[k] - target_[k]) * inv_scale_;
+    for (int k = 0; k < kNumSphereMoments; ++k) m[k] -= target_[k];
+    for (int i = 0; i < kNumSphereMoments; ++i) {
+      T sum = T(0);
+      for (int k = 0; k < kNumSphereMoments; ++k) sum += whitening_(i, k) * m[k];
+      residuals[i] = sum;
+    }
     return true;
   }
 
@@ -42,7 +49,7 @@ struct SphereRegionCost {
   Eigen::Vector3d normal_;
   double offset_;
   Moments17 target_;
-  double inv_scale_;
+  Matrix17d whitening_;
 };
 
 }  // namespace regcal

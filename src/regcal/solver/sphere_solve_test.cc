@@ -3,7 +3,9 @@
 // The sphere formulation for any central camera (issue 3 "Must show"),
 // against synthetic ground truth.
 #include <algorithm>
+#include <cmath>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -43,9 +45,11 @@ Stats RunSeeds(SynthOptions o, int seeds, bool guess = true) {
     s.rotation.push_back(RotationErrorDeg(r.cam_from_lidar, scene.cam_from_lidar));
     s.translation.push_back(TranslationError(r.cam_from_lidar, scene.cam_from_lidar));
   }
+  const size_t worst = static_cast<size_t>(
+      std::max_element(s.translation.begin(), s.translation.end()) - s.translation.begin());
   std::cout << o.camera << (o.scan ? " scan" : " mesh") << ": median " << Median(s.rotation)
             << " deg " << Median(s.translation) << " m, max " << Max(s.rotation) << " deg "
-            << Max(s.translation) << " m\n";
+            << Max(s.translation) << " m (worst translation: seed " << worst + 1 << ")\n";
   return s;
 }
 
@@ -63,23 +67,21 @@ SynthOptions WideScene(const std::string& camera) {
   return o;
 }
 
-// Issue 3 asks for median <= 0.05 deg / 1 cm (met) and every seed within
-// 0.2 deg / 3 cm (not met yet: the worst seeds reach 0.13 deg / 3.3 cm for
-// fisheye and 0.36 deg / 8 cm for ocam); these bounds guard what is reached.
+// Issue 3: median <= 0.05 deg / 1 cm and every seed within 0.2 deg / 3 cm.
 TEST(SphereSolve, FisheyeExactMeshesFiftySeeds) {
   const Stats s = RunSeeds(WideScene("fisheye"), 50);
   EXPECT_LE(Median(s.rotation), 0.05);
   EXPECT_LE(Median(s.translation), 0.01);
   EXPECT_LE(Max(s.rotation), 0.2);
-  EXPECT_LE(Max(s.translation), 0.05);
+  EXPECT_LE(Max(s.translation), 0.03);
 }
 
 TEST(SphereSolve, OcamExactMeshesFiftySeeds) {
   const Stats s = RunSeeds(WideScene("ocam"), 50);
   EXPECT_LE(Median(s.rotation), 0.05);
   EXPECT_LE(Median(s.translation), 0.01);
-  EXPECT_LE(Max(s.rotation), 0.5);
-  EXPECT_LE(Max(s.translation), 0.1);
+  EXPECT_LE(Max(s.rotation), 0.2);
+  EXPECT_LE(Max(s.translation), 0.03);
 }
 
 SynthOptions WideScan(const std::string& camera) {
@@ -95,18 +97,57 @@ SynthOptions WideScan(const std::string& camera) {
   return o;
 }
 
-// Issue 3 asks for median <= 0.2 deg / 5 cm; the fisheye reaches 0.33 deg /
-// 3.4 cm so far (guarded here), the ocam camera meets it.
+// Issue 3: median <= 0.2 deg / 5 cm over 50 seeds.
 TEST(SphereSolve, FisheyeSimulatedSixtyFourRingLidar) {
-  const Stats s = RunSeeds(WideScan("fisheye"), 20);
-  EXPECT_LE(Median(s.rotation), 0.4);
+  const Stats s = RunSeeds(WideScan("fisheye"), 50);
+  EXPECT_LE(Median(s.rotation), 0.2);
   EXPECT_LE(Median(s.translation), 0.05);
 }
 
 TEST(SphereSolve, OcamSimulatedSixtyFourRingLidar) {
-  const Stats s = RunSeeds(WideScan("ocam"), 20);
+  const Stats s = RunSeeds(WideScan("ocam"), 50);
   EXPECT_LE(Median(s.rotation), 0.2);
   EXPECT_LE(Median(s.translation), 0.05);
+}
+
+// The reported 1-sigma (generalised least squares, residual variance over
+// the whitened residuals, no fudge factor) against the actual errors, per
+// axis, on scenes not used to choose anything (seeds 101-124): a Gaussian
+// gives a median |error| / sigma of 0.67.
+TEST(SphereSolve, ReportedUncertaintyMatchesTheActualErrors) {
+  SetWarningsEnabled(false);
+  struct Case {
+    std::string name;
+    SynthOptions options;
+  };
+  std::vector<Case> cases = {{"fisheye scan", WideScan("fisheye")},
+                             {"fisheye exact meshes", WideScene("fisheye")},
+                             {"ocam exact meshes, 1% mask flips", WideScene("ocam")}};
+  cases[2].options.mask_noise.flip_percent = 1.0;
+  for (auto& c : cases) {
+    std::vector<double> z;
+    SolveOptions solve;
+    solve.compute_delta = false;
+    for (int seed = 101; seed <= 124; ++seed) {
+      c.options.seed = seed;
+      const SynthScene scene = GenerateSynthScene(c.options);
+      const auto frames = FramesFromSynthScene(scene, {});
+      const CalibrationReport r =
+          Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
+      const Eigen::AngleAxisd d(r.cam_from_lidar.RotationMatrix() *
+                                scene.cam_from_lidar.RotationMatrix().transpose());
+      const Eigen::Vector3d w = RadToDeg(d.angle()) * d.axis();
+      const Eigen::Vector3d dt = r.cam_from_lidar.translation - scene.cam_from_lidar.translation;
+      for (int i = 0; i < 3; ++i) {
+        z.push_back(std::abs(w[i]) / r.std_rotation_deg[i]);
+        z.push_back(std::abs(dt[i]) / r.std_translation_m[i]);
+      }
+    }
+    const double median = Median(z);
+    std::cout << c.name << ": median |error| / sigma " << median << "\n";
+    EXPECT_GT(median, 0.3) << c.name;
+    EXPECT_LT(median, 1.3) << c.name;
+  }
 }
 
 TEST(SphereSolve, NoInitialGuessAnyRigRotation) {
@@ -135,8 +176,8 @@ TEST(SphereSolve, NoInitialGuessAnyRigRotation) {
       }
     }
     std::cout << camera << " without a guess: " << ok << " / " << seeds << " within 0.1 deg, 2 cm\n";
-    // Issue 3 asks for 95%: met for pinhole; the fisheye reaches 84% so far.
-    EXPECT_GE(ok, (camera == "pinhole" ? 0.95 : 0.8) * seeds) << camera;
+    // Issue 3 asks for 95%.
+    EXPECT_GE(ok, 0.95 * seeds) << camera;
   }
 }
 

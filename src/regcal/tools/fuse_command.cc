@@ -18,9 +18,7 @@
 #include "regcal/io/mask_io.h"
 
 namespace regcal {
-namespace {
 
-// Decodes `path` as 8-bit BGR (grey and 16-bit images are converted).
 cv::Mat3b DecodeImage(const std::string& path) {
   RequireReadableFile(path, "image");
   cv::Mat image;
@@ -35,6 +33,8 @@ cv::Mat3b DecodeImage(const std::string& path) {
   }
   return cv::Mat3b(image);
 }
+
+namespace {
 
 void CheckImageSize(const std::string& path, const cv::Mat3b& image, const Camera& camera,
                     const std::string& camera_path) {

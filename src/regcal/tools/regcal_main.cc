@@ -9,6 +9,7 @@
 #include "regcal/io/atomic_file.h"
 #include "regcal/tools/commands.h"
 #include "regcal/tools/fuse_command.h"
+#include "regcal/tools/recording_command.h"
 
 int main(int argc, char** argv) {
   using namespace regcal;
@@ -69,7 +70,26 @@ int main(int argc, char** argv) {
   std::string initial;
   bool no_outline_correction = false;
   auto* cal_cmd = app.add_subcommand("calibrate", "estimate cam_from_lidar from region pairs");
-  cal_cmd->add_option("scene", calibrate.scene, "scene YAML (SPEC §7)")->required();
+  RecordingCommand recording;
+  cal_cmd->add_option("scene", calibrate.scene,
+                      "scene YAML (SPEC §7); or give --camera/--cloud/--image/--masks");
+  cal_cmd->add_option("--camera", recording.camera,
+                      "real-recording mode: camera file (JSON, calib.txt, calib_results.txt)");
+  cal_cmd->add_option("--cloud", recording.clouds, "real-recording mode: lidar sweep, per frame");
+  cal_cmd->add_option("--image", recording.images, "real-recording mode: camera image, per frame");
+  cal_cmd->add_option("--masks", recording.masks,
+                      "real-recording mode: folder of generic PNG masks (e.g. Segment Anything), "
+                      "per frame");
+  cal_cmd->add_option("--initial-error", recording.options.initial_error_deg,
+                      "real-recording mode: how far (deg) the start may be off")
+      ->capture_default_str();
+  cal_cmd->add_option("--min-iou", recording.options.pairing.min_iou,
+                      "real-recording mode: least overlap (IoU) of a mask and a projected "
+                      "segment to pair them")
+      ->capture_default_str();
+  cal_cmd->add_option("--rounds", recording.options.max_rounds,
+                      "real-recording mode: most rounds of pairing and solving")
+      ->capture_default_str();
   cal_cmd->add_option("-o,--output", calibrate.output_dir, "output folder")->required();
   cal_cmd->add_option("--initial", initial, "calibration file whose cam_from_lidar starts the solve");
   cal_cmd->add_flag("--no-initial", calibrate.ignore_scene_initial,
@@ -126,9 +146,25 @@ int main(int argc, char** argv) {
       }
       RunSynth(synth, synth_out, std::cout);
     } else if (cal_cmd->parsed()) {
-      if (!initial.empty()) calibrate.initial = initial;
+      const bool recording_mode = !recording.camera.empty() || !recording.clouds.empty() ||
+                                  !recording.images.empty() || !recording.masks.empty();
+      if (recording_mode == !calibrate.scene.empty()) {
+        throw Error("calibrate needs either a scene file (regcal calibrate SCENE.yaml -o OUT) "
+                    "or the real-recording inputs (--camera C --cloud P --image I --masks DIR "
+                    "--initial INIT.json -o OUT), not both");
+      }
       calibrate.meshing.correct_outline = !no_outline_correction;
-      RunCalibrate(calibrate, std::cout);
+      if (recording_mode) {
+        if (recording.camera.empty()) throw Error("give --camera with --cloud/--image/--masks");
+        recording.initial = initial;
+        recording.output_dir = calibrate.output_dir;
+        recording.options.solve = calibrate.solve;
+        recording.options.meshing = calibrate.meshing;
+        RunCalibrateRecording(recording, std::cout);
+      } else {
+        if (!initial.empty()) calibrate.initial = initial;
+        RunCalibrate(calibrate, std::cout);
+      }
     } else if (fuse_cmd->parsed()) {
       RunFuse(fuse, std::cout);
     } else if (eval_cmd->parsed()) {

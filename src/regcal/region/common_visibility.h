@@ -1,0 +1,76 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Common visibility (SPEC §6): both sides of a region pair must describe the
+// same part of the surface. A mask pixel belongs to the common part when its
+// ray meets the region's plane at a point the lidar covered; a lidar point,
+// when it projects inside the image. Both depend on the pose, so callers redo
+// the clipping as the pose improves.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "regcal/camera/camera.h"
+#include "regcal/core/rigid3.h"
+#include "regcal/region/lidar_region.h"
+
+namespace regcal {
+
+// The ray of every pixel centre of a camera (camera frame, unit length),
+// computed once per camera: per-pixel clipping then costs a few operations.
+class PixelRays {
+ public:
+  explicit PixelRays(const Camera& camera);
+  int width() const { return width_; }
+  int height() const { return height_; }
+  // False when the pixel lies outside the model's valid field of view.
+  bool Valid(int x, int y) const { return valid_[static_cast<size_t>(y) * width_ + x] != 0; }
+  Eigen::Vector3d Ray(int x, int y) const {
+    return rays_[static_cast<size_t>(y) * width_ + x].cast<double>();
+  }
+
+ private:
+  int width_ = 0, height_ = 0;
+  std::vector<Eigen::Vector3f> rays_;
+  std::vector<unsigned char> valid_;
+};
+
+// Where the lidar could have measured a region's surface (SPEC §6): inside
+// its vertical field of view and its range. Elevation e = atan2(z,
+// hypot(x, y)) in radians, range |X| in metres, lidar frame. Only limits
+// that the lidar imposes are kept: a region's own edges are decided by the
+// mask (clipping the mask at the lidar outline elsewhere would cut the true
+// surface between the last hit and the first miss, a bias).
+struct LidarCoverage {
+  double min_elevation = -1e300, max_elevation = 1e300;
+  double max_range = 1e300;
+  bool Contains(const Eigen::Vector3d& point_in_lidar) const;
+};
+
+// The coverage of a scanned region: the sensor's first (last) ring when the
+// region reaches it (region.scan's sensor limits; the scan-aware outline ends
+// there, SPEC §3), and `range_margin` times the farthest mesh vertex (a road
+// seen to the horizon in the image ends in the lidar where its rings grow
+// too sparse).
+LidarCoverage CoverageOfRegion(const LidarRegion& region, double range_margin = 1.05);
+
+// mask ∩ { pixels whose ray from the camera centre meets `plane` (lidar
+// frame) in front of the camera at a point X with coverage.Contains(X) }.
+// `removed` (optional) gets the number of mask pixels taken out.
+cv::Mat1b ClipMaskToCoverage(const cv::Mat1b& mask, const PixelRays& rays,
+                             const Rigid3d& cam_from_lidar, const Plane& plane,
+                             const LidarCoverage& coverage, long long* removed = nullptr);
+
+// Indices of the points that project inside the image, at least `border_px`
+// from its edges, in front of the camera and inside the model's valid field
+// of view. `offset_px` is added to each projection first (while the pose is
+// still off, the pairing's image shift between a segment and its mask says
+// where the segment's points really fall).
+std::vector<int> PointsSeenByCamera(const std::vector<Eigen::Vector3d>& points_in_lidar,
+                                    const Camera& camera, const Rigid3d& cam_from_lidar,
+                                    double border_px = 0.5,
+                                    const Eigen::Vector2d& offset_px = Eigen::Vector2d::Zero());
+
+}  // namespace regcal

@@ -1,0 +1,208 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/region/common_visibility.h"
+
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+#include <gtest/gtest.h>
+
+#include "regcal/core/error.h"
+
+#include "regcal/region/region_pairing.h"
+#include "regcal/region/region_render.h"
+
+namespace regcal {
+namespace {
+
+// Lidar frame x forward, y left, z up; camera x right, y down, z forward,
+// the camera at the lidar's origin.
+Rigid3d CamFromLidarAtOrigin() {
+  Eigen::Matrix3d r;
+  r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  return Rigid3d(r, Eigen::Vector3d::Zero());
+}
+
+// A wall x = distance (lidar frame) between azimuths +-half_width_deg and
+// elevations [lo_deg, hi_deg], as a fine mesh of its angular box (vertices
+// on the plane), so that its coverage is that box.
+LidarRegion Wall(double distance, double half_width_deg, double lo_deg, double hi_deg) {
+  TriangleMesh mesh;
+  const int n = 20;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) {
+      const double a = DegToRad(-half_width_deg + 2.0 * half_width_deg * i / n);
+      const double e = DegToRad(lo_deg + (hi_deg - lo_deg) * j / n);
+      // On the ray (cos e cos a, cos e sin a, sin e), at x = distance.
+      const Eigen::Vector3d d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+      mesh.vertices.push_back(d * (distance / d.x()));
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const int v = i * (n + 1) + j;
+      mesh.faces.push_back({v, v + n + 1, v + n + 2});
+      mesh.faces.push_back({v, v + n + 2, v + 1});
+    }
+  return RegionFromMesh("wall", mesh);
+}
+
+// A scan pattern whose last ring is at `top_deg`.
+ScanPattern SensorWithTopRing(double top_deg) {
+  ScanPattern scan;
+  scan.azimuth_step = DegToRad(0.2);
+  scan.elevation_step = DegToRad(0.4);
+  scan.sensor_min_elevation = DegToRad(-25.0);
+  scan.sensor_max_elevation = DegToRad(top_deg);
+  return scan;
+}
+
+TEST(CommonVisibility, MaskIsClippedAtTheSensorsLastRing) {
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const Rigid3d cam_from_lidar = CamFromLidarAtOrigin();
+  const PixelRays rays(camera);
+  // The camera sees the wall from -8 to +20 deg; the lidar only up to +3 deg,
+  // its last ring, over the same azimuths.
+  const LidarRegion seen_by_camera = Wall(10.0, 15.0, -8.0, 20.0);
+  LidarRegion seen_by_lidar = Wall(10.0, 15.0, -8.0, 3.0);
+  seen_by_lidar.scan = SensorWithTopRing(3.0);
+  const cv::Mat1b mask =
+      RenderRegionMask(camera, cam_from_lidar, seen_by_camera.mesh, seen_by_camera.plane);
+  const cv::Mat1b expected =
+      RenderRegionMask(camera, cam_from_lidar, seen_by_lidar.mesh, seen_by_lidar.plane);
+  long long removed = 0;
+  const cv::Mat1b clipped = ClipMaskToCoverage(mask, rays, cam_from_lidar, seen_by_lidar.plane,
+                                               CoverageOfRegion(seen_by_lidar), &removed);
+  const double kept = cv::countNonZero(clipped);
+  EXPECT_EQ(removed, cv::countNonZero(mask) - static_cast<long long>(kept));
+  // The part above the lidar's last ring is gone, the rest is kept: the
+  // clipped mask is the lidar region's own image up to the pixels along the
+  // cut (the rendered mesh has straight chords where the cut is curved):
+  // at most two pixel rows along it.
+  cv::Mat1b diff;
+  cv::bitwise_xor(clipped, expected, diff);
+  cv::Mat column_sums;
+  cv::reduce(expected / 255, column_sums, 0, cv::REDUCE_SUM, CV_32S);
+  const int cut_length = cv::countNonZero(column_sums);
+  EXPECT_GT(cut_length, 200);
+  EXPECT_LE(cv::countNonZero(diff), 2 * cut_length);
+  EXPECT_GT(removed, 0.3 * cv::countNonZero(mask));
+}
+
+TEST(CommonVisibility, MaskIsNotClippedAtTheRegionsOwnEdges) {
+  // A region that ends below the sensor's last ring ends where the surface
+  // ends, which the mask decides (clipping it there would cut the surface
+  // between the last hit and the first miss): a mask taller and wider than
+  // the lidar region keeps its size.
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const Rigid3d cam_from_lidar = CamFromLidarAtOrigin();
+  const PixelRays rays(camera);
+  const LidarRegion larger = Wall(10.0, 12.0, -6.0, 6.0);
+  LidarRegion region = Wall(10.0, 10.0, -5.0, 5.0);
+  region.scan = SensorWithTopRing(15.0);
+  const cv::Mat1b mask = RenderRegionMask(camera, cam_from_lidar, larger.mesh, larger.plane);
+  const cv::Mat1b clipped =
+      ClipMaskToCoverage(mask, rays, cam_from_lidar, region.plane, CoverageOfRegion(region));
+  EXPECT_EQ(cv::countNonZero(clipped), cv::countNonZero(mask));
+}
+
+TEST(CommonVisibility, RoadMaskIsClippedBeyondTheLidarsRange) {
+  // A road seen to the horizon in the image but by the lidar to 20 m only:
+  // the mask keeps the road up to 1.05 x 20 m.
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const Rigid3d cam_from_lidar = CamFromLidarAtOrigin();
+  const PixelRays rays(camera);
+  auto road = [](double far) {
+    TriangleMesh mesh;
+    mesh.vertices = {{2, -8, -1.5}, {far, -8, -1.5}, {far, 8, -1.5}, {2, 8, -1.5}};
+    mesh.faces = {{0, 1, 2}, {0, 2, 3}};
+    return RegionFromMesh("road", mesh);
+  };
+  const LidarRegion to_horizon = road(500.0);
+  const LidarRegion scanned = road(20.0);
+  const cv::Mat1b mask = RenderRegionMask(camera, cam_from_lidar, to_horizon.mesh, to_horizon.plane);
+  const cv::Mat1b clipped =
+      ClipMaskToCoverage(mask, rays, cam_from_lidar, scanned.plane, CoverageOfRegion(scanned));
+  // Every kept pixel's ray meets the road within 1.05 x the farthest vertex.
+  const double far = 1.05 * Eigen::Vector3d(20, 8, -1.5).norm();
+  int beyond = 0;
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      if (!clipped(y, x)) continue;
+      const Eigen::Vector3d ray_lidar = cam_from_lidar.RotationMatrix().transpose() * rays.Ray(x, y);
+      const double lambda = -1.5 / ray_lidar.z();
+      if ((lambda * ray_lidar).norm() > far + 1e-6) ++beyond;
+    }
+  EXPECT_EQ(beyond, 0);
+  EXPECT_LT(cv::countNonZero(clipped), cv::countNonZero(mask));
+  // The near road is all kept.
+  const LidarRegion near_part = road(15.0);
+  const cv::Mat1b near_mask = RenderRegionMask(camera, cam_from_lidar, near_part.mesh, near_part.plane);
+  cv::Mat1b lost;
+  cv::bitwise_and(near_mask, ~clipped, lost);
+  EXPECT_EQ(cv::countNonZero(lost), 0);
+}
+
+TEST(CommonVisibility, PointsOutsideTheImageOrBehindTheCameraAreNotSeen) {
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const Rigid3d cam_from_lidar = CamFromLidarAtOrigin();
+  const std::vector<Eigen::Vector3d> points = {
+      {10, 0, 0},     // straight ahead: seen
+      {-10, 0, 0},    // behind
+      {10, 20, 0},    // far left, outside the image
+      {10, 0, -5.9},  // low, inside (v = 299.5 + 500 * 0.59 = 594.5)
+      {10, 0, -6.1},  // just below the image
+      {0, 0, 0},      // at the camera centre
+  };
+  const std::vector<int> seen = PointsSeenByCamera(points, camera, cam_from_lidar);
+  EXPECT_EQ(seen, (std::vector<int>{0, 3}));
+}
+
+TEST(RegionPairing, EachWallIsPairedWithItsOwnMaskFromAPoseOneDegreeOff) {
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const Rigid3d truth = CamFromLidarAtOrigin();
+  const PixelRays rays(camera);
+  // Three walls at different places and distances.
+  std::vector<LidarRegion> segments;
+  std::vector<cv::Mat1b> masks;
+  std::vector<std::string> names;
+  const double specs[3][4] = {{8.0, 6.0, -6.0, 2.0}, {14.0, 5.0, 4.0, 10.0}, {20.0, 3.0, -12.0, -8.0}};
+  for (int k = 0; k < 3; ++k) {
+    LidarRegion wall = Wall(specs[k][0], specs[k][1], specs[k][2], specs[k][3]);
+    // Shift each sideways so that they do not overlap in the image.
+    const Eigen::Vector3d offset(0, (k - 1) * 0.35 * specs[k][0], 0);
+    for (auto& v : wall.mesh.vertices) v += offset;
+    wall = RegionFromMesh("wall " + std::to_string(k), wall.mesh);
+    wall.points = wall.mesh.vertices;
+    masks.push_back(RenderRegionMask(camera, truth, wall.mesh, wall.plane));
+    names.push_back("mask " + std::to_string(k));
+    segments.push_back(wall);
+  }
+  // Masks in another order than the segments.
+  std::swap(masks[0], masks[2]);
+  std::swap(names[0], names[2]);
+  const Rigid3d off(Eigen::Matrix3d(RotationFromVector(Eigen::Vector3d(0.01, -0.012, 0.008)) *
+                                    truth.RotationMatrix()),
+                    Eigen::Vector3d(0.05, -0.03, 0.08));
+  PairingOptions options;
+  const PairingResult result =
+      PairSegmentsWithMasks(camera, rays, off, segments, names, masks, options);
+  ASSERT_EQ(result.pairs.size(), 3u);
+  for (const RegionMatch& m : result.pairs) {
+    EXPECT_EQ(names[m.mask], "mask " + std::to_string(m.segment));
+    EXPECT_GT(m.iou, options.min_iou);
+  }
+  EXPECT_TRUE(result.rejected_masks.empty());
+
+  // A mask of another size is refused, naming it.
+  std::vector<cv::Mat1b> bad = masks;
+  bad[1] = cv::Mat1b::zeros(300, 400);
+  try {
+    PairSegmentsWithMasks(camera, rays, off, segments, names, bad, options);
+    FAIL() << "a mask of another size was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(names[1]), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace regcal

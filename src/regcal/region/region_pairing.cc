@@ -1,0 +1,383 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/region/region_pairing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgproc.hpp>
+
+#include "regcal/core/error.h"
+
+namespace regcal {
+namespace {
+
+
+std::string Percent(double f) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.0f%%", 100.0 * f);
+  return buf;
+}
+
+std::string Fixed(double v, int digits = 2) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+// Pixels of a 0/255 grid, as a list, with their centroid.
+struct PixelSet {
+  std::vector<cv::Point> pixels;
+  cv::Point2d centroid{0, 0};
+  cv::Rect box;
+};
+
+PixelSet ToPixelSet(const cv::Mat1b& grid) {
+  PixelSet s;
+  cv::findNonZero(grid, s.pixels);
+  for (const auto& p : s.pixels) s.centroid += cv::Point2d(p.x, p.y);
+  if (!s.pixels.empty()) {
+    s.centroid *= 1.0 / s.pixels.size();
+    s.box = cv::boundingRect(s.pixels);
+  }
+  return s;
+}
+
+// The mask (small grid) restricted to pixels whose ray meets the segment's
+// plane inside its lidar coverage; rays sampled at the small pixel's centre.
+cv::Mat1b ClipSmallMask(const cv::Mat1b& small, int scale, const PixelRays& rays,
+                        const Rigid3d& cam_from_lidar, const Plane& plane,
+                        const LidarCoverage& coverage) {
+  cv::Mat1b out = cv::Mat1b::zeros(small.size());
+  const Eigen::Matrix3d lidar_from_cam_rotation = cam_from_lidar.RotationMatrix().transpose();
+  const Eigen::Vector3d o = cam_from_lidar.TargetOriginInSource();
+  const Eigen::Vector3d n_in_cam = cam_from_lidar.RotationMatrix() * plane.normal;
+  const double numerator = plane.offset - plane.normal.dot(o);
+  for (int y = 0; y < small.rows; ++y)
+    for (int x = 0; x < small.cols; ++x) {
+      if (small(y, x) == 0) continue;
+      const int fx = std::min(rays.width() - 1, x * scale + scale / 2);
+      const int fy = std::min(rays.height() - 1, y * scale + scale / 2);
+      if (!rays.Valid(fx, fy)) continue;
+      const Eigen::Vector3d d = rays.Ray(fx, fy);
+      const double den = n_in_cam.dot(d);
+      if (std::abs(den) < 1e-12) continue;
+      const double lambda = numerator / den;
+      if (!(lambda > 0.0) || !std::isfinite(lambda)) continue;
+      if (coverage.Contains(o + lambda * (lidar_from_cam_rotation * d))) out(y, x) = 255;
+    }
+  return out;
+}
+
+// IoU of `segment` moved by `shift` with `mask` (grid pixels).
+double ShiftedIoU(const PixelSet& segment, const cv::Mat1b& mask, long long mask_count,
+                  cv::Point shift) {
+  long long inter = 0;
+  for (const auto& p : segment.pixels) {
+    const int x = p.x + shift.x, y = p.y + shift.y;
+    if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask(y, x)) ++inter;
+  }
+  const long long uni = static_cast<long long>(segment.pixels.size()) + mask_count - inter;
+  return uni > 0 ? static_cast<double>(inter) / uni : 0.0;
+}
+
+// Angle between the plane's normal and the ray to the centroid of the points
+// the camera sees (indices `seen`).
+double ViewingAngleDeg(const LidarRegion& region, const std::vector<int>& seen,
+                       const Rigid3d& cam_from_lidar) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int i : seen) centroid += region.points[i];
+  centroid /= std::max<size_t>(1, seen.size());
+  const Eigen::Vector3d ray = (centroid - cam_from_lidar.TargetOriginInSource()).normalized();
+  return std::acos(std::min(1.0, std::abs(ray.dot(region.plane.normal)))) * 180.0 / kPi;
+}
+
+}  // namespace
+
+cv::Mat1b ProjectedFootprint(const Camera& camera, const Rigid3d& cam_from_lidar,
+                             const LidarRegion& region, int grid_scale) {
+  const int s = std::max(1, grid_scale);
+  cv::Mat1b grid = cv::Mat1b::zeros((camera.height + s - 1) / s, (camera.width + s - 1) / s);
+  const int n = static_cast<int>(region.mesh.vertices.size());
+  std::vector<cv::Point> projected(n);
+  std::vector<bool> ok(n, false);
+  constexpr int kShift = 4;  // fixed-point bits of fillConvexPoly
+  const double margin = 0.5 * std::max(camera.width, camera.height);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = cam_from_lidar * region.mesh.vertices[i];
+    if (camera.IsPerspective() && !(p.z() > 1e-6)) continue;
+    Eigen::Vector2d uv;
+    if (!camera.Project(p, &uv)) continue;
+    if (uv.x() < -margin || uv.y() < -margin || uv.x() > camera.width + margin ||
+        uv.y() > camera.height + margin)
+      continue;
+    const double gx = (uv.x() + 0.5) / s - 0.5, gy = (uv.y() + 0.5) / s - 0.5;
+    projected[i] = cv::Point(static_cast<int>(std::lround(gx * (1 << kShift))),
+                             static_cast<int>(std::lround(gy * (1 << kShift))));
+    ok[i] = true;
+  }
+  for (const auto& f : region.mesh.faces) {
+    if (!ok[f[0]] || !ok[f[1]] || !ok[f[2]]) continue;
+    const cv::Point tri[3] = {projected[f[0]], projected[f[1]], projected[f[2]]};
+    cv::fillConvexPoly(grid, tri, 3, cv::Scalar(255), cv::LINE_8, kShift);
+  }
+  return grid;
+}
+
+PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
+                                    const Rigid3d& cam_from_lidar,
+                                    const std::vector<LidarRegion>& segments,
+                                    const std::vector<std::string>& mask_names,
+                                    const std::vector<cv::Mat1b>& masks,
+                                    const PairingOptions& options) {
+  PairingResult result;
+  const int s = std::max(1, options.grid_scale);
+  const cv::Size grid_size((camera.width + s - 1) / s, (camera.height + s - 1) / s);
+
+  // Masks on the grid.
+  const size_t num_masks = masks.size();
+  std::vector<cv::Mat1b> small(num_masks);
+  std::vector<bool> mask_usable(num_masks, false);
+  std::vector<long long> mask_pixels(num_masks, 0);
+  std::vector<cv::Rect> mask_box(num_masks);
+  for (size_t m = 0; m < num_masks; ++m) {
+    const std::string& name = m < mask_names.size() ? mask_names[m] : std::to_string(m);
+    if (masks[m].cols != camera.width || masks[m].rows != camera.height) {
+      throw Error("mask '" + name + "' is " + std::to_string(masks[m].cols) + "x" +
+                  std::to_string(masks[m].rows) + " but the image is " +
+                  std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                  "; give masks of the image's size (made from this image)");
+    }
+    mask_pixels[m] = cv::countNonZero(masks[m]);
+    if (mask_pixels[m] < options.min_mask_pixels) {
+      result.rejected_masks.push_back(
+          {static_cast<int>(m), "too small (" + std::to_string(mask_pixels[m]) + " pixels, below " +
+                                    std::to_string(options.min_mask_pixels) + ")"});
+      continue;
+    }
+    cv::Mat resized;
+    cv::resize(masks[m], resized, grid_size, 0, 0, cv::INTER_AREA);
+    small[m] = resized > 127;
+    mask_box[m] = cv::boundingRect(small[m]);
+    mask_usable[m] = true;
+  }
+
+  // Segments: footprints at the current pose.
+  const size_t num_segments = segments.size();
+  std::vector<PixelSet> footprint(num_segments);
+  std::vector<LidarCoverage> coverage(num_segments);
+  std::vector<double> seen_fraction(num_segments, 0.0);
+  std::vector<bool> segment_usable(num_segments, false);
+  for (size_t k = 0; k < num_segments; ++k) {
+    const LidarRegion& seg = segments[k];
+    const std::vector<int> seen = PointsSeenByCamera(seg.points, camera, cam_from_lidar);
+    seen_fraction[k] = seg.points.empty() ? 0.0 : static_cast<double>(seen.size()) / seg.points.size();
+    if (static_cast<int>(seen.size()) < options.min_segment_points) {
+      result.rejected_segments.push_back(
+          {static_cast<int>(k), std::to_string(seen.size()) + " of its points project into the "
+                                "image (fewer than " + std::to_string(options.min_segment_points) +
+                                ")"});
+      continue;
+    }
+    if (seen_fraction[k] < options.min_segment_seen) {
+      result.rejected_segments.push_back(
+          {static_cast<int>(k), "only " + Percent(seen_fraction[k]) + " of its points are in the image"});
+      continue;
+    }
+    const double angle = ViewingAngleDeg(seg, seen, cam_from_lidar);
+    if (angle > options.max_viewing_angle_deg) {
+      result.rejected_segments.push_back(
+          {static_cast<int>(k), "seen nearly edge-on (" + Fixed(angle, 0) + " deg from its normal)"});
+      continue;
+    }
+    footprint[k] = ToPixelSet(ProjectedFootprint(camera, cam_from_lidar, seg, s));
+    if (footprint[k].pixels.empty()) {
+      result.rejected_segments.push_back({static_cast<int>(k), "its mesh projects to no pixel"});
+      continue;
+    }
+    // What the lidar covered of the part of the surface inside the image.
+    LidarRegion in_image;
+    in_image.scan = seg.scan;
+    for (int i : seen) in_image.points.push_back(seg.points[i]);
+    in_image.mesh.vertices = seg.mesh.vertices;
+    const std::vector<int> vertex_seen = PointsSeenByCamera(seg.mesh.vertices, camera, cam_from_lidar);
+    std::vector<bool> inside(seg.mesh.vertices.size(), false);
+    for (int i : vertex_seen) inside[i] = true;
+    for (const auto& f : seg.mesh.faces)
+      if (inside[f[0]] && inside[f[1]] && inside[f[2]]) in_image.mesh.faces.push_back(f);
+    coverage[k] = CoverageOfRegion(in_image);
+    segment_usable[k] = true;
+  }
+
+  // Scores of every (mask, segment) whose boxes meet within the search radius:
+  // the IoU of the mask (clipped to the segment's coverage) with the
+  // footprint moved toward the mask's centroid, by `centre` plus at most
+  // `deviation` grid pixels.
+  const int radius = static_cast<int>(std::ceil(options.search_radius_px / s));
+  auto score = [&](size_t m, size_t k, cv::Point2d centre, double deviation,
+                   RegionMatch* match) {
+    const cv::Mat1b clipped =
+        ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
+    const PixelSet mask_set = ToPixelSet(clipped);
+    const long long all = cv::countNonZero(small[m]);
+    const long long count = static_cast<long long>(mask_set.pixels.size());
+    if (count == 0) return false;
+    match->mask = static_cast<int>(m);
+    match->segment = static_cast<int>(k);
+    match->mask_covered = all > 0 ? static_cast<double>(count) / all : 0.0;
+    match->segment_seen = seen_fraction[k];
+    cv::Point2d d = mask_set.centroid - footprint[k].centroid - centre;
+    const double len = std::hypot(d.x, d.y);
+    if (len > deviation) d *= deviation / len;
+    d += centre;
+    const cv::Point shift(static_cast<int>(std::lround(d.x)), static_cast<int>(std::lround(d.y)));
+    const cv::Point base(static_cast<int>(std::lround(centre.x)),
+                         static_cast<int>(std::lround(centre.y)));
+    match->iou_unshifted = ShiftedIoU(footprint[k], clipped, count, cv::Point(0, 0));
+    const double at_base = ShiftedIoU(footprint[k], clipped, count, base);
+    const double at_shift = ShiftedIoU(footprint[k], clipped, count, shift);
+    const cv::Point used = at_shift >= at_base ? shift : base;
+    match->iou = std::max({match->iou_unshifted, at_base, at_shift});
+    match->shift_px = match->iou > match->iou_unshifted ? s * std::hypot(used.x, used.y) : 0.0;
+    match->shift = used;
+    return true;
+  };
+  std::vector<std::vector<RegionMatch>> candidates(num_masks);
+  std::vector<std::vector<double>> iou(num_masks, std::vector<double>(num_segments, 0.0));
+  auto score_all = [&](cv::Point2d centre, double deviation) {
+    for (size_t m = 0; m < num_masks; ++m) {
+      candidates[m].clear();
+      std::fill(iou[m].begin(), iou[m].end(), 0.0);
+      if (!mask_usable[m]) continue;
+      const int reach_px = static_cast<int>(std::ceil(std::hypot(centre.x, centre.y) + deviation));
+      const cv::Rect reach(mask_box[m].x - reach_px, mask_box[m].y - reach_px,
+                           mask_box[m].width + 2 * reach_px, mask_box[m].height + 2 * reach_px);
+      for (size_t k = 0; k < num_segments; ++k) {
+        if (!segment_usable[k] || (reach & footprint[k].box).area() == 0) continue;
+        RegionMatch match;
+        if (!score(m, k, centre, deviation, &match)) continue;
+        // A mask mostly outside what the lidar saw of this surface cannot be
+        // compared with it (SPEC §6): its score counts only when covered.
+        iou[m][k] = match.mask_covered >= options.min_mask_covered ? match.iou : 0.0;
+        candidates[m].push_back(match);
+      }
+    }
+  };
+  score_all(cv::Point2d(0, 0), radius);
+  // A pose error moves every projection about alike: the median shift of the
+  // good candidates is the common part, and each candidate is scored again
+  // with its own shift near it, so that a segment cannot reach a neighbouring
+  // look-alike mask on its own.
+  {
+    std::vector<double> xs, ys;
+    for (const auto& list : candidates)
+      for (const RegionMatch& c : list)
+        if (iou[c.mask][c.segment] >= options.min_iou) {
+          xs.push_back(c.shift.x);
+          ys.push_back(c.shift.y);
+        }
+    if (xs.size() >= 3) {
+      std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+      std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+      const cv::Point2d common(xs[xs.size() / 2], ys[ys.size() / 2]);
+      score_all(common, std::max(2.0, 0.25 * radius));
+    }
+  }
+
+  // Each segment picks its best mask: above the threshold and clearly better
+  // than its second best.
+  auto segment_name = [&](int k) { return segments[k].name; };
+  std::vector<std::vector<int>> chosen_by(num_masks);
+  std::vector<int> choice_of_segment(num_segments, -1);
+  for (size_t k = 0; k < num_segments; ++k) {
+    if (!segment_usable[k]) continue;
+    int best = -1;
+    double best_iou = 0.0, second = 0.0;
+    for (size_t m = 0; m < num_masks; ++m) {
+      if (iou[m][k] > best_iou) {
+        second = best_iou;
+        best_iou = iou[m][k];
+        best = static_cast<int>(m);
+      } else {
+        second = std::max(second, iou[m][k]);
+      }
+    }
+    if (best < 0 || best_iou < options.min_iou) continue;
+    if (second > options.max_ambiguity * best_iou) {
+      result.rejected_segments.push_back(
+          {static_cast<int>(k), "ambiguous: it matches mask '" + mask_names[best] + "' (IoU " +
+                                    Fixed(best_iou) + ") and another almost as well (IoU " +
+                                    Fixed(second) + ")"});
+      continue;
+    }
+    chosen_by[best].push_back(static_cast<int>(k));
+    choice_of_segment[k] = best;
+  }
+
+  // Each mask keeps the segments that chose it, best first, as long as each
+  // explains a part of the mask that the ones before did not (a mask may
+  // cover several segments of one surface, e.g. a road split by distance; a
+  // reflectivity part and its plane cannot both claim it).
+  std::vector<bool> mask_paired(num_masks, false);
+  for (size_t m = 0; m < num_masks; ++m) {
+    std::vector<int>& ks = chosen_by[m];
+    std::sort(ks.begin(), ks.end(), [&](int a, int b) { return iou[m][a] > iou[m][b]; });
+    cv::Mat1b explained = cv::Mat1b::zeros(grid_size);
+    for (int k : ks) {
+      const cv::Mat1b part =
+          ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
+      const double count = cv::countNonZero(part);
+      cv::Mat1b both;
+      cv::bitwise_and(part, explained, both);
+      if (count <= 0 || cv::countNonZero(both) > 0.2 * count) {
+        result.rejected_segments.push_back(
+            {k, "mask '" + mask_names[m] + "' is already paired there with a better segment"});
+        continue;
+      }
+      explained |= part;
+      for (const RegionMatch& c : candidates[m])
+        if (c.segment == k) result.pairs.push_back(c);
+      mask_paired[m] = true;
+    }
+  }
+
+  // Why the other masks were left out.
+  for (size_t m = 0; m < num_masks; ++m) {
+    if (!mask_usable[m] || mask_paired[m]) continue;
+    if (candidates[m].empty()) {
+      result.rejected_masks.push_back({static_cast<int>(m), "no lidar segment projects near it"});
+      continue;
+    }
+    const RegionMatch& best = *std::max_element(
+        candidates[m].begin(), candidates[m].end(),
+        [&](const RegionMatch& a, const RegionMatch& b) { return iou[m][a.segment] < iou[m][b.segment]; });
+    const double best_iou = iou[m][best.segment];
+    if (best_iou <= 0.0) {
+      const RegionMatch& most = *std::max_element(
+          candidates[m].begin(), candidates[m].end(),
+          [](const RegionMatch& a, const RegionMatch& b) { return a.mask_covered < b.mask_covered; });
+      result.rejected_masks.push_back(
+          {static_cast<int>(m), "mostly outside what the lidar saw of any nearby segment (at best " +
+                                    Percent(most.mask_covered) + " covered, by " +
+                                    segment_name(most.segment) + ")"});
+    } else if (best_iou < options.min_iou) {
+      result.rejected_masks.push_back(
+          {static_cast<int>(m), "no segment matches it well (best " + segment_name(best.segment) +
+                                    ", IoU " + Fixed(best_iou) + " < " + Fixed(options.min_iou) +
+                                    "): not planar, or it covers several surfaces"});
+    } else if (choice_of_segment[best.segment] >= 0) {
+      result.rejected_masks.push_back(
+          {static_cast<int>(m), "its best segment " + segment_name(best.segment) +
+                                    " matches mask '" + mask_names[choice_of_segment[best.segment]] +
+                                    "' better"});
+    } else {
+      result.rejected_masks.push_back(
+          {static_cast<int>(m), "ambiguous: its best segment " + segment_name(best.segment) +
+                                    " (IoU " + Fixed(best_iou) + ") matches another mask almost "
+                                    "as well"});
+    }
+  }
+  return result;
+}
+
+}  // namespace regcal

@@ -1,0 +1,84 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Pairing of lidar segments with generic image masks under the current pose
+// (SPEC §6): each segment is projected, clipped to the image, and scored
+// against each mask clipped to the segment's lidar coverage; pairs must be
+// planar, large enough, mostly seen by both sensors and unambiguous.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "regcal/camera/camera.h"
+#include "regcal/core/rigid3.h"
+#include "regcal/region/common_visibility.h"
+#include "regcal/region/lidar_region.h"
+
+namespace regcal {
+
+struct PairingOptions {
+  // Scores are computed on a grid of 1/grid_scale the image size.
+  int grid_scale = 4;
+  // Largest image shift (pixels, full resolution) between a segment's
+  // projection and its mask that the current pose may still be off by; a
+  // segment is compared with a mask after moving its projection toward the
+  // mask's centroid by at most this much.
+  double search_radius_px = 60.0;
+  // A pair needs this intersection over union (after the shift) ...
+  double min_iou = 0.5;
+  // ... and the segment's second best mask at most this fraction of the
+  // best one's IoU.
+  double max_ambiguity = 0.75;
+  long long min_mask_pixels = 400;
+  int min_segment_points = 30;
+  // Fraction of a segment's points that must project into the image, and of
+  // a mask's pixels that must fall inside the segment's lidar coverage.
+  // (0: a large surface such as the road is mostly outside the image, and
+  // the part inside is what counts, SPEC §6).
+  double min_segment_seen = 0.0;
+  double min_mask_covered = 0.0;
+  // A segment seen at more than this angle from its normal (at the centroid
+  // of its points in the image) is edge-on. Roads are seen at 80-87 degrees.
+  double max_viewing_angle_deg = 87.0;
+};
+
+struct RegionMatch {
+  int mask = -1;
+  int segment = -1;
+  double iou = 0.0;             // after the shift
+  double iou_unshifted = 0.0;   // at the current pose
+  double shift_px = 0.0;        // the shift applied (full-resolution pixels)
+  cv::Point shift{0, 0};        // the same, on the scoring grid
+  double mask_covered = 0.0;    // fraction of the mask inside the lidar coverage
+  double segment_seen = 0.0;    // fraction of the segment's points in the image
+};
+
+struct PairingRejection {
+  int index = -1;
+  std::string reason;
+};
+
+struct PairingResult {
+  std::vector<RegionMatch> pairs;
+  std::vector<PairingRejection> rejected_masks;
+  std::vector<PairingRejection> rejected_segments;
+};
+
+// segments: meshed lidar regions (whole, in the lidar frame); masks: 0/255 of
+// the camera's size. Throws regcal::Error when a mask has another size.
+PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
+                                    const Rigid3d& cam_from_lidar,
+                                    const std::vector<LidarRegion>& segments,
+                                    const std::vector<std::string>& mask_names,
+                                    const std::vector<cv::Mat1b>& masks,
+                                    const PairingOptions& options);
+
+// The 0/255 footprint of a meshed region projected into the image at
+// `cam_from_lidar`, on a grid of 1/grid_scale the image size (triangles with
+// a vertex outside the camera's valid field of view are left out).
+cv::Mat1b ProjectedFootprint(const Camera& camera, const Rigid3d& cam_from_lidar,
+                             const LidarRegion& region, int grid_scale);
+
+}  // namespace regcal

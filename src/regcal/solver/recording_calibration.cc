@@ -1,0 +1,501 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "regcal/solver/recording_calibration.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include "regcal/core/error.h"
+#include "regcal/fusion/region_overlap.h"
+#include "regcal/region/common_visibility.h"
+#include "regcal/region/region_pair.h"
+
+namespace regcal {
+namespace {
+
+
+std::string SegmentName(const std::vector<CloudSegment>& segments, size_t k) {
+  if (segments[k].kind == "reflectivity" && segments[k].parent >= 0)
+    return "reflectivity " + std::to_string(k) + " (of plane " +
+           std::to_string(segments[k].parent) + ")";
+  return segments[k].kind + " " + std::to_string(k);
+}
+
+// Image shift (pixels) of a rotation by `deg` near the optical axis.
+double PixelsPerDegree(const Camera& camera) {
+  const double step = 1.0 * kPi / 180.0;
+  Eigen::Vector2d a, b;
+  if (!camera.Project(Eigen::Vector3d(0, 0, 1), &a) ||
+      !camera.Project(Eigen::Vector3d(std::sin(step), 0, std::cos(step)), &b))
+    return 0.0;
+  return (b - a).norm();
+}
+
+double RotationDeg(const Rigid3d& a, const Rigid3d& b) {
+  return a.rotation.angularDistance(b.rotation) * 180.0 / kPi;
+}
+
+// The meshing options of one cloud: its sensor's lowest and highest rings
+// (SPEC §3), which no single segment can tell.
+MeshingOptions CloudMeshing(const PointCloud& cloud, const MeshingOptions& meshing) {
+  MeshingOptions options = meshing;
+  const ScanPattern whole = EstimateScanPattern(cloud.xyz, cloud.ring);
+  if (whole.valid()) {
+    options.scan.sensor_min_elevation = whole.sensor_min_elevation;
+    options.scan.sensor_max_elevation = whole.sensor_max_elevation;
+  }
+  return options;
+}
+
+LidarRegion MeshPoints(const std::string& name, const PointCloud& cloud,
+                       const std::vector<int>& indices, const MeshingOptions& meshing) {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> rings;
+  points.reserve(indices.size());
+  for (int i : indices) {
+    points.push_back(cloud.xyz[i]);
+    if (!cloud.ring.empty()) rings.push_back(cloud.ring[i]);
+  }
+  return MeshFromPoints(name, points, rings, meshing);
+}
+
+// Region growing leaves out a segment's outermost points (their normals mix
+// both sides of the edge), or gives them to a larger neighbouring plane they
+// also lie on (where a wall meets the road), which would shrink the segment's
+// outline and bias its depth (its area sets it). Each plane segment, smallest
+// first, takes, `passes` times, the points that lie within `plane_distance`
+// of its plane and within `reach` times the local sample spacing (range times
+// the larger scan step) of one of its points, unless a smaller plane owns
+// them: on the contact line of two planes a point decides the outline of the
+// smaller one, and is a negligible part of the larger.
+void CompleteSegmentBoundaries(const PointCloud& cloud, const ScanPattern& scan,
+                               double plane_distance, double reach, int passes,
+                               std::vector<CloudSegment>* segments) {
+  const double step = std::max({scan.azimuth_step, scan.elevation_step, 0.1 * kPi / 180.0});
+  std::vector<int> owner(cloud.size(), -1);
+  std::vector<size_t> order;
+  for (size_t k = 0; k < segments->size(); ++k)
+    if ((*segments)[k].kind == "plane") {
+      order.push_back(k);
+      for (int i : (*segments)[k].indices) owner[i] = static_cast<int>(k);
+    }
+  std::vector<size_t> original_size(segments->size());
+  for (size_t k = 0; k < segments->size(); ++k) original_size[k] = (*segments)[k].indices.size();
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return original_size[a] < original_size[b]; });
+  std::vector<bool> changed(segments->size(), false);
+  for (size_t k : order) {
+    CloudSegment& seg = (*segments)[k];
+    for (int pass = 0; pass < passes; ++pass) {
+      // Voxel hash of the segment's points.
+      double max_range = 0.0;
+      for (int i : seg.indices) max_range = std::max(max_range, cloud.xyz[i].norm());
+      const double cell = std::max(0.05, reach * step * max_range);
+      auto key = [&](const Eigen::Vector3d& p) {
+        return std::make_tuple(static_cast<long long>(std::floor(p.x() / cell)),
+                               static_cast<long long>(std::floor(p.y() / cell)),
+                               static_cast<long long>(std::floor(p.z() / cell)));
+      };
+      std::map<std::tuple<long long, long long, long long>, std::vector<int>> grid;
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+      for (int i : seg.indices) {
+        grid[key(cloud.xyz[i])].push_back(i);
+        lo = lo.cwiseMin(cloud.xyz[i]);
+        hi = hi.cwiseMax(cloud.xyz[i]);
+      }
+      lo.array() -= cell;
+      hi.array() += cell;
+      std::vector<int> added;
+      for (size_t i = 0; i < cloud.size(); ++i) {
+        const int o = owner[i];
+        if (o == static_cast<int>(k) || (o >= 0 && original_size[o] <= original_size[k])) continue;
+        const Eigen::Vector3d& p = cloud.xyz[i];
+        if (!p.allFinite() || (p.array() < lo.array()).any() || (p.array() > hi.array()).any())
+          continue;
+        if (std::abs(seg.plane.SignedDistance(p)) > plane_distance) continue;
+        const double radius = reach * step * p.norm();
+        const auto [cx, cy, cz] = key(p);
+        bool near = false;
+        for (long long dx = -1; dx <= 1 && !near; ++dx)
+          for (long long dy = -1; dy <= 1 && !near; ++dy)
+            for (long long dz = -1; dz <= 1 && !near; ++dz) {
+              const auto it = grid.find(std::make_tuple(cx + dx, cy + dy, cz + dz));
+              if (it == grid.end()) continue;
+              for (int j : it->second)
+                if ((cloud.xyz[j] - p).norm() <= radius) {
+                  near = true;
+                  break;
+                }
+            }
+        if (near) added.push_back(static_cast<int>(i));
+      }
+      if (added.empty()) break;
+      for (int i : added) {
+        if (owner[i] >= 0) changed[owner[i]] = true;
+        owner[i] = static_cast<int>(k);
+      }
+      seg.indices.insert(seg.indices.end(), added.begin(), added.end());
+      std::sort(seg.indices.begin(), seg.indices.end());
+    }
+  }
+  // The larger planes lose the points taken from them.
+  for (size_t k = 0; k < segments->size(); ++k) {
+    if (!changed[k]) continue;
+    auto& idx = (*segments)[k].indices;
+    idx.erase(std::remove_if(idx.begin(), idx.end(),
+                             [&](int i) { return owner[i] != static_cast<int>(k); }),
+              idx.end());
+  }
+}
+
+struct FrameSegments {
+  std::vector<CloudSegment> segments;
+  std::vector<LidarRegion> regions;  // meshed, one per usable segment
+  std::vector<int> segment_of_region;
+  MeshingOptions meshing;
+};
+
+// The region pairs of every frame at `pose`: pairing, then clipping both
+// sides to the common part (SPEC §6).
+struct RoundPairs {
+  std::vector<Frame> frames;
+  std::vector<RecordingPair> pairs;
+  std::vector<RecordingRejection> rejected_masks;
+  std::vector<RecordingRejection> rejected_segments;
+};
+
+// With `fixed`, its pairs are clipped at `pose` instead of pairing anew.
+// Without `clip_masks` the masks are kept whole: while the pose is still far
+// off, the ray-plane intersections that decide the clipping are too.
+RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
+                       const std::vector<RecordingFrame>& frames,
+                       const std::vector<FrameSegments>& segmented, const Rigid3d& pose,
+                       const PairingOptions& pairing, const RecordingOptions& options,
+                       const std::vector<RecordingPair>* fixed = nullptr, bool clip_masks = true) {
+  RoundPairs out;
+  out.frames.resize(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const FrameSegments& fs = segmented[f];
+    PairingResult result;
+    if (fixed) {
+      for (const RecordingPair& p : *fixed)
+        if (p.frame == static_cast<int>(f)) result.pairs.push_back(p.match);
+    } else {
+      result = PairSegmentsWithMasks(camera, rays, pose, fs.regions, frames[f].mask_names,
+                                     frames[f].masks, pairing);
+    }
+    for (const auto& r : result.rejected_masks)
+      out.rejected_masks.push_back({static_cast<int>(f), frames[f].mask_names[r.index], r.reason});
+    for (const auto& r : result.rejected_segments)
+      out.rejected_segments.push_back({static_cast<int>(f), fs.regions[r.index].name, r.reason});
+    out.frames[f].cloud_path = frames[f].cloud_path;
+    out.frames[f].image_path = frames[f].image_path;
+    for (const RegionMatch& match : result.pairs) {
+      const LidarRegion& whole = fs.regions[match.segment];
+      const std::string& mask_name = frames[f].mask_names[match.mask];
+      // Lidar side: the points that project into the image.
+      const Eigen::Vector2d offset(pairing.grid_scale * match.shift.x,
+                                   pairing.grid_scale * match.shift.y);
+      const std::vector<int> seen_local =
+          PointsSeenByCamera(whole.points, camera, pose, 0.5, offset);
+      std::vector<Eigen::Vector3d> points;
+      std::vector<int> rings;
+      for (int i : seen_local) {
+        points.push_back(whole.points[i]);
+        if (!whole.rings.empty()) rings.push_back(whole.rings[i]);
+      }
+      RegionPair pair;
+      pair.name = mask_name + "~" + whole.name;
+      try {
+        pair.lidar = MeshFromPoints(pair.name, points, rings, fs.meshing);
+      } catch (const Error& e) {
+        out.rejected_masks.push_back({static_cast<int>(f), mask_name,
+                                      "its segment (" + whole.name +
+                                          ") cannot be meshed inside the image: " + e.what()});
+        continue;
+      }
+      // Image side: the mask where its ray meets the plane inside the lidar's
+      // coverage of that surface.
+      long long removed = 0;
+      pair.mask = ClipMaskToCoverage(frames[f].masks[match.mask], rays, pose, pair.lidar.plane,
+                                     CoverageOfRegion(pair.lidar), &removed);
+      if (!clip_masks) pair.mask = frames[f].masks[match.mask].clone();
+      const long long kept = cv::countNonZero(pair.mask);
+      if (kept < options.min_clipped_mask_pixels) {
+        out.rejected_masks.push_back(
+            {static_cast<int>(f), mask_name,
+             "only " + std::to_string(kept) + " of its pixels lie where the lidar saw " +
+                 whole.name});
+        continue;
+      }
+      RecordingPair rp;
+      rp.frame = static_cast<int>(f);
+      rp.mask = mask_name;
+      rp.segment = whole.name;
+      rp.match = match;
+      rp.mask_pixels_used = kept;
+      rp.lidar_points_used = static_cast<int>(pair.lidar.points.size());
+      out.pairs.push_back(rp);
+      out.frames[f].regions.push_back(std::move(pair));
+    }
+  }
+  return out;
+}
+
+std::set<std::tuple<int, std::string, std::string>> PairKeys(const std::vector<RecordingPair>& p) {
+  std::set<std::tuple<int, std::string, std::string>> keys;
+  for (const auto& r : p) keys.emplace(r.frame, r.mask, r.segment);
+  return keys;
+}
+
+// Mask-area-weighted delta (percent) of the given pairs at `pose`.
+double WeightedDelta(const Camera& camera, const Rigid3d& pose, const std::vector<Frame>& frames) {
+  double sum = 0.0, weight = 0.0;
+  for (const Frame& f : frames)
+    for (const RegionPair& pair : f.regions) {
+      const double w = cv::countNonZero(pair.mask);
+      sum += w * RegionDeltaPercent(camera, pose, pair);
+      weight += w;
+    }
+  return weight > 0 ? sum / weight : 0.0;
+}
+
+}  // namespace
+
+std::vector<LidarRegion> MeshedSegments(const PointCloud& cloud, const SegmentationOptions& seg,
+                                        const MeshingOptions& meshing,
+                                        std::vector<std::string>* dropped) {
+  const std::vector<CloudSegment> segments = SegmentPlanes(cloud, seg);
+  const MeshingOptions options = CloudMeshing(cloud, meshing);
+  std::vector<LidarRegion> regions;
+  for (size_t k = 0; k < segments.size(); ++k) {
+    const std::string name = SegmentName(segments, k);
+    try {
+      regions.push_back(MeshPoints(name, cloud, segments[k].indices, options));
+    } catch (const Error& e) {
+      if (dropped) dropped->push_back(name + ": " + e.what());
+    }
+  }
+  return regions;
+}
+
+RecordingCalibration CalibrateRecording(const Camera& camera,
+                                        const std::vector<RecordingFrame>& frames,
+                                        const Rigid3d& initial_cam_from_lidar,
+                                        const RecordingOptions& options) {
+  const auto start_time = std::chrono::steady_clock::now();
+  if (frames.empty()) throw Error("no frame to calibrate from; give --cloud, --image and --masks");
+  RecordingCalibration out;
+
+  // 1. Segments of every cloud, meshed once (pose-independent).
+  std::vector<FrameSegments> segmented(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const RecordingFrame& frame = frames[f];
+    if (frame.masks.empty()) {
+      throw Error("frame " + std::to_string(f + 1) + " has no mask; give a folder of PNG masks "
+                  "(--masks) made from its image");
+    }
+    for (size_t m = 0; m < frame.masks.size(); ++m)
+      if (frame.masks[m].cols != camera.width || frame.masks[m].rows != camera.height)
+        throw Error("mask '" + frame.mask_names[m] + "' is " +
+                    std::to_string(frame.masks[m].cols) + "x" +
+                    std::to_string(frame.masks[m].rows) + " but the camera image is " +
+                    std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                    "; give masks made from this camera's images, at full resolution");
+    FrameSegments& fs = segmented[f];
+    fs.segments = SegmentPlanes(frame.cloud, options.segmentation);
+    fs.meshing = CloudMeshing(frame.cloud, options.meshing);
+    CompleteSegmentBoundaries(frame.cloud, EstimateScanPattern(frame.cloud.xyz, frame.cloud.ring),
+                              options.segmentation.max_plane_distance, 2.5, 2, &fs.segments);
+    for (size_t k = 0; k < fs.segments.size(); ++k) {
+      const std::string name = SegmentName(fs.segments, k);
+      try {
+        fs.regions.push_back(MeshPoints(name, frame.cloud, fs.segments[k].indices, fs.meshing));
+        fs.segment_of_region.push_back(static_cast<int>(k));
+      } catch (const Error& e) {
+        out.rejected_segments.push_back({static_cast<int>(f), name, e.what()});
+      }
+    }
+    if (fs.regions.empty()) {
+      throw Error("cloud '" + frame.cloud_path + "': no planar segment found (" +
+                  std::to_string(frame.cloud.size()) +
+                  " points); the method needs planar surfaces seen by both sensors (walls, "
+                  "road, signs, vehicle backs); check that the file is a lidar sweep in metres");
+    }
+    out.segments_per_frame.push_back(static_cast<int>(fs.regions.size()));
+  }
+  const PixelRays rays(camera);
+
+  // 2. Rounds of pairing, clipping and solving.
+  SolveOptions solve = options.solve;
+  solve.robust_relative_error = options.robust_relative_error;
+  solve.compute_delta = false;
+  solve.edge_on_deg = std::max(solve.edge_on_deg, options.edge_on_deg);
+  const double pixels_per_degree = PixelsPerDegree(camera);
+  double radius = std::max(options.pairing.search_radius_px,
+                           pixels_per_degree * options.initial_error_deg);
+  Rigid3d pose = initial_cam_from_lidar;
+  RoundPairs current;
+  std::set<std::tuple<int, std::string, std::string>> previous_keys;
+  CalibrationReport report;
+  bool solved = false;
+  for (int round = 0; round < std::max(1, options.max_rounds); ++round) {
+    PairingOptions pairing = options.pairing;
+    pairing.search_radius_px = radius;
+    // Masks are clipped from the third round on, once two solves have
+    // brought the pose near.
+    const bool clip_masks = round >= 2;
+    RoundPairs pairs =
+        PairAndClip(camera, rays, frames, segmented, pose, pairing, options, nullptr, clip_masks);
+    if (pairs.pairs.empty()) {
+      if (!solved) {
+        std::string reasons;
+        for (size_t i = 0; i < pairs.rejected_masks.size() && i < 5; ++i)
+          reasons += "\n  mask '" + pairs.rejected_masks[i].name + "': " +
+                     pairs.rejected_masks[i].reason;
+        throw Error("no mask could be paired with a lidar segment at the initial pose; check "
+                    "the initial cam_from_lidar (SPEC §2: p_cam = R p_lidar + t), that the "
+                    "masks were made from this image, and that the scene has planar surfaces "
+                    "seen by both sensors. First rejections:" +
+                    reasons);
+      }
+      break;
+    }
+    // The pose is determined only by pairs on planes of at least two
+    // orientations (three or more pairs).
+    {
+      std::vector<Eigen::Vector3d> normals;
+      for (const Frame& fr : pairs.frames)
+        for (const RegionPair& rp : fr.regions) normals.push_back(rp.lidar.plane.normal);
+      double spread = 0.0;
+      for (const auto& a : normals)
+        for (const auto& b : normals)
+          spread = std::max(spread, std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180.0 / kPi);
+      if (static_cast<int>(normals.size()) < options.min_pairs ||
+          spread < options.min_normal_spread_deg) {
+        std::string msg = "only " + std::to_string(normals.size()) +
+                          " usable mask-segment pairs (planes within " +
+                          std::to_string(static_cast<int>(spread)) +
+                          " deg of each other) at the " + (solved ? "current" : "initial") +
+                          " pose; the pose needs at least " + std::to_string(options.min_pairs) +
+                          " pairs on planes of different orientations: add frames, masks of "
+                          "walls, signs or vehicle backs, or start closer";
+        if (!solved) throw SolveError(msg);
+        out.report.warnings.push_back(msg);
+        break;
+      }
+    }
+    CalibrationReport attempt;
+    try {
+      // The robust scale starts wide (far from the answer every region's
+      // moments are off by tens of percent, and a tight Cauchy loss would
+      // flatten the cost) and narrows to its value by the third round.
+      SolveOptions round_solve = solve;
+      round_solve.robust_relative_error *= std::pow(4.0, std::max(0, 2 - round));
+      attempt = Calibrate(camera, pairs.frames, pose, round_solve);
+    } catch (const Error& e) {
+      if (!solved) {
+        throw SolveError(std::string(e.what()) + " (with the " +
+                         std::to_string(pairs.pairs.size()) + " pairs found at the start)");
+      }
+      out.report.warnings.push_back(std::string("round ") + std::to_string(round + 1) +
+                                    " stopped: " + e.what());
+      break;
+    }
+    const double moved_deg = RotationDeg(attempt.cam_from_lidar, pose);
+    const double moved_m = (attempt.cam_from_lidar.translation - pose.translation).norm();
+    // A round may not carry the pose farther from the start than the start
+    // may be off: such a jump comes from wrong pairs, not from the data.
+    const double from_start_deg = RotationDeg(attempt.cam_from_lidar, initial_cam_from_lidar);
+    const double from_start_m =
+        (attempt.cam_from_lidar.TargetOriginInSource() - initial_cam_from_lidar.TargetOriginInSource())
+            .norm();
+    if (from_start_deg > 1.5 * options.initial_error_deg ||
+        from_start_m > options.max_translation_from_start_m) {
+      std::string msg = "round " + std::to_string(round + 1) + " moved the pose " +
+                        std::to_string(from_start_deg) + " deg and " +
+                        std::to_string(from_start_m) +
+                        " m from the start, more than the start may be off (--initial-error); "
+                        "the pairs disagree";
+      std::string used;
+      for (const RecordingPair& rp : pairs.pairs)
+        used += (used.empty() ? "" : ", ") + rp.mask + "~" + rp.segment;
+      msg += " (pairs: " + used + ")";
+      if (!solved) throw SolveError(msg + "; check the masks and the start, or raise --initial-error");
+      out.report.warnings.push_back(msg + "; the previous round's pose is kept");
+      break;
+    }
+    const auto keys = PairKeys(pairs.pairs);
+    const bool same_pairs = keys == previous_keys;
+    previous_keys = keys;
+    pose = attempt.cam_from_lidar;
+    report = attempt;
+    current = std::move(pairs);
+    solved = true;
+    out.rounds = round + 1;
+    if (same_pairs && moved_deg < options.converged_rotation_deg &&
+        moved_m < options.converged_translation_m)
+      break;
+    radius = std::max(options.pairing.search_radius_px, 0.5 * radius);
+  }
+
+  // 3. The last round's pairs, clipped again at the answer.
+  {
+    RoundPairs final_pairs =
+        PairAndClip(camera, rays, frames, segmented, pose, options.pairing, options, &current.pairs);
+    if (final_pairs.pairs.size() == current.pairs.size()) {
+      final_pairs.rejected_masks = current.rejected_masks;
+      final_pairs.rejected_segments = current.rejected_segments;
+      current = std::move(final_pairs);
+    }
+  }
+  // The report is the last accepted round's (its covariance is at `pose`);
+  // the per-region overlap is measured here, at the start and at the answer.
+  {
+    const RoundPairs at_start = PairAndClip(camera, rays, frames, segmented,
+                                            initial_cam_from_lidar, options.pairing, options,
+                                            &current.pairs);
+    size_t i = 0;
+    for (size_t f = 0; f < current.frames.size(); ++f)
+      for (size_t k = 0; k < current.frames[f].regions.size(); ++k, ++i) {
+        if (i >= report.regions.size()) break;
+        RegionReport& rr = report.regions[i];
+        rr.delta_percent = RegionDeltaPercent(camera, pose, current.frames[f].regions[k]);
+        const Frame& start_frame = at_start.frames[f];
+        rr.delta_percent_initial =
+            k < start_frame.regions.size()
+                ? RegionDeltaPercent(camera, initial_cam_from_lidar, start_frame.regions[k])
+                : -1.0;
+      }
+    out.delta_initial_percent = WeightedDelta(camera, initial_cam_from_lidar, at_start.frames);
+  }
+  report.initial_cam_from_lidar = initial_cam_from_lidar;
+  out.delta_final_percent = WeightedDelta(camera, report.cam_from_lidar, current.frames);
+  if (out.delta_final_percent > out.delta_initial_percent) {
+    out.kept_initial = true;
+    report.warnings.push_back(
+        "the solved pose overlaps the paired regions worse than the start (delta " +
+        std::to_string(out.delta_final_percent) + "% vs " +
+        std::to_string(out.delta_initial_percent) +
+        "%); the start is returned unchanged: give better masks, more frames, or a closer start");
+    report.cam_from_lidar = initial_cam_from_lidar;
+    out.delta_final_percent = out.delta_initial_percent;
+    for (RegionReport& rr : report.regions) rr.delta_percent = rr.delta_percent_initial;
+  }
+  for (const auto& w : out.report.warnings) report.warnings.push_back(w);
+  out.report = report;
+  out.report.solver.time_ms = std::chrono::duration<double, std::milli>(
+                                  std::chrono::steady_clock::now() - start_time)
+                                  .count();
+  out.pairs = current.pairs;
+  out.frames = current.frames;
+  for (auto& fs : segmented) out.segments.push_back(std::move(fs.regions));
+  for (const auto& r : current.rejected_masks) out.rejected_masks.push_back(r);
+  for (const auto& r : current.rejected_segments) out.rejected_segments.push_back(r);
+  return out;
+}
+
+}  // namespace regcal

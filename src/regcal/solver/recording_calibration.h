@@ -1,0 +1,108 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// Calibration from real recordings (SPEC §6): a sweep, an image and generic
+// masks per frame, and a rough start. Planar segments are found in each
+// cloud, paired with masks under the current pose, both sides clipped to
+// what both sensors see, and the pose solved with a robust loss; pairing,
+// clipping and solving repeat until the pose and the pairs stop changing.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "regcal/camera/camera.h"
+#include "regcal/core/calibration_report.h"
+#include "regcal/core/rigid3.h"
+#include "regcal/io/cloud_io.h"
+#include "regcal/region/cloud_segments.h"
+#include "regcal/region/lidar_region.h"
+#include "regcal/region/region_pairing.h"
+#include "regcal/solver/calibrate.h"
+
+namespace regcal {
+
+struct RecordingFrame {
+  std::string cloud_path;  // for messages
+  std::string image_path;  // may be empty
+  PointCloud cloud;
+  std::vector<std::string> mask_names;
+  std::vector<cv::Mat1b> masks;
+};
+
+struct RecordingOptions {
+  SegmentationOptions segmentation;
+  MeshingOptions meshing;
+  PairingOptions pairing;
+  // edge_on_deg is raised to `edge_on_deg` below: roads are seen nearly
+  // edge-on, and their large image area still carries the pose.
+  SolveOptions solve;
+  double edge_on_deg = 88.0;
+  // How far (degrees) the start may be off: the first pairing searches masks
+  // this far (as an image shift) from each projected segment; later rounds
+  // search half as far each time, down to pairing.search_radius_px.
+  double initial_error_deg = 6.0;
+  int max_rounds = 8;
+  // A round that carries the camera centre farther than this from the start
+  // (or the rotation beyond 1.5 initial_error_deg) is refused.
+  double max_translation_from_start_m = 0.5;
+  // Pairs needed to solve, and the least angle between their planes.
+  int min_pairs = 3;
+  double min_normal_spread_deg = 10.0;
+  // The rounds stop when the pose moves less than this between two rounds
+  // and the pairs stay the same.
+  double converged_rotation_deg = 0.005;
+  double converged_translation_m = 0.001;
+  // Cauchy scale of the per-region loss (relative moment error).
+  double robust_relative_error = 0.05;
+  // Pairs whose mask keeps fewer pixels after clipping are left out.
+  long long min_clipped_mask_pixels = 300;
+};
+
+struct RecordingPair {
+  int frame = 0;
+  std::string mask;     // mask name
+  std::string segment;  // segment name, e.g. "plane 3" or "reflectivity 7 (of plane 3)"
+  RegionMatch match;
+  long long mask_pixels_used = 0;  // after clipping to the lidar coverage
+  int lidar_points_used = 0;       // after clipping to the image
+};
+
+struct RecordingRejection {
+  int frame = 0;
+  std::string name;
+  std::string reason;
+};
+
+struct RecordingCalibration {
+  CalibrationReport report;
+  std::vector<RecordingPair> pairs;  // used in the last round
+  std::vector<Frame> frames;         // those pairs, clipped (for overlays and reports)
+  std::vector<RecordingRejection> rejected_masks;
+  std::vector<RecordingRejection> rejected_segments;
+  std::vector<int> segments_per_frame;
+  std::vector<std::vector<LidarRegion>> segments;  // per frame, meshed, whole
+  int rounds = 0;
+  // Area-weighted region overlap error (SPEC delta) over the final pairs, at
+  // the start and at the answer; the answer is never worse than the start.
+  double delta_initial_percent = 0.0;
+  double delta_final_percent = 0.0;
+  bool kept_initial = false;
+};
+
+// The segments of one cloud, meshed (names "plane K" / "reflectivity K (of
+// plane J)"); segments that cannot be meshed are left out with a reason.
+std::vector<LidarRegion> MeshedSegments(const PointCloud& cloud, const SegmentationOptions& seg,
+                                        const MeshingOptions& meshing,
+                                        std::vector<std::string>* dropped = nullptr);
+
+// Throws regcal::Error for unusable input (a cloud without planar segments,
+// masks of another size than the image, no pair found) and
+// regcal::SolveError when the first solve fails; messages say what to do.
+RecordingCalibration CalibrateRecording(const Camera& camera,
+                                        const std::vector<RecordingFrame>& frames,
+                                        const Rigid3d& initial_cam_from_lidar,
+                                        const RecordingOptions& options);
+
+}  // namespace regcal

@@ -1,0 +1,177 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// The real-recording mode (SPEC §6) on synthetic scans whose pose we chose:
+// generic masks (not paired by name), a whole sweep (labels dropped), a
+// perturbed start.
+#include "regcal/solver/recording_calibration.h"
+
+#include <algorithm>
+#include <iostream>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "regcal/core/error.h"
+#include "regcal/synth/synth_frames.h"
+#include "regcal/synth/synth_scene.h"
+
+namespace regcal {
+namespace {
+
+SynthOptions RecordingScene(uint64_t seed) {
+  SynthOptions o;
+  o.camera = "pinhole";
+  o.width = 960;
+  o.height = 600;
+  o.num_regions = 5;
+  o.seed = seed;
+  o.scan = true;
+  o.min_distance_m = 5;
+  o.max_distance_m = 15;
+  o.min_region_radius_deg = 6.0;
+  o.initial_angle_deg = 3.0;
+  o.initial_distance_m = 0.2;
+  return o;
+}
+
+// The scene as a user has it: a sweep without region labels, and the masks
+// under names that say nothing about the pairing, in shuffled order.
+RecordingFrame AsRecording(const SynthScene& scene, uint64_t seed) {
+  RecordingFrame frame;
+  frame.cloud = scene.cloud;
+  frame.cloud.label.clear();
+  frame.cloud_path = "synthetic sweep";
+  std::vector<size_t> order(scene.regions.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), std::mt19937(static_cast<unsigned>(seed)));
+  for (size_t i : order) {
+    frame.mask_names.push_back("sam_" + std::to_string(100 + i));
+    frame.masks.push_back(scene.regions[i].mask);
+  }
+  return frame;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+TEST(RecordingCalibration, GenericMasksAndAWholeSweepGiveThePose) {
+  // Automatic segments and pairing against the same scans paired by hand
+  // (the scene-file solve of the labelled regions): the automatic mode must
+  // lose little, and never end worse than its start.
+  SetWarningsEnabled(false);
+  std::vector<double> rotation, translation, hand_rotation, hand_translation;
+  SolveOptions solve;
+  solve.compute_delta = false;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    const SynthScene scene = GenerateSynthScene(RecordingScene(seed));
+    const RecordingCalibration result = CalibrateRecording(
+        scene.camera, {AsRecording(scene, seed)}, scene.initial_cam_from_lidar, {});
+    rotation.push_back(RotationErrorDeg(result.report.cam_from_lidar, scene.cam_from_lidar));
+    translation.push_back(TranslationError(result.report.cam_from_lidar, scene.cam_from_lidar));
+    EXPECT_LE(result.delta_final_percent, result.delta_initial_percent) << "seed " << seed;
+    EXPECT_GE(result.pairs.size(), 3u) << "seed " << seed;
+    const CalibrationReport hand = Calibrate(scene.camera, FramesFromSynthScene(scene, {}),
+                                             scene.initial_cam_from_lidar, solve);
+    hand_rotation.push_back(RotationErrorDeg(hand.cam_from_lidar, scene.cam_from_lidar));
+    hand_translation.push_back(TranslationError(hand.cam_from_lidar, scene.cam_from_lidar));
+  }
+  SetWarningsEnabled(true);
+  std::cout << "automatic: median " << Median(rotation) << " deg, " << Median(translation)
+            << " m; paired by hand: " << Median(hand_rotation) << " deg, "
+            << Median(hand_translation) << " m\n";
+  EXPECT_LE(Median(rotation), 1.5 * Median(hand_rotation) + 0.02);
+  EXPECT_LE(Median(translation), 1.5 * Median(hand_translation) + 0.005);
+  EXPECT_LE(Median(rotation), 0.35);
+  EXPECT_LE(Median(translation), 0.06);
+}
+
+TEST(RecordingCalibration, JointFramesOfOneRigBeatEachFrameAlone) {
+  SetWarningsEnabled(false);
+  std::vector<double> joint_rotation, single_rotation, joint_translation, single_translation;
+  for (int rig = 0; rig < 4; ++rig) {
+    SynthOptions o = RecordingScene(200 + 10 * rig);
+    o.num_regions = 3;
+    const SynthScene first = GenerateSynthScene(o);
+    o.cam_from_lidar = first.cam_from_lidar;
+    o.initial_cam_from_lidar = first.initial_cam_from_lidar;
+    std::vector<RecordingFrame> frames;
+    for (int f = 0; f < 3; ++f) {
+      o.seed = 200 + 10 * rig + f;
+      const SynthScene scene = GenerateSynthScene(o);
+      frames.push_back(AsRecording(scene, o.seed));
+      try {
+        const RecordingCalibration alone =
+            CalibrateRecording(scene.camera, {frames.back()}, first.initial_cam_from_lidar, {});
+        single_rotation.push_back(
+            RotationErrorDeg(alone.report.cam_from_lidar, first.cam_from_lidar));
+        single_translation.push_back(
+            TranslationError(alone.report.cam_from_lidar, first.cam_from_lidar));
+      } catch (const SolveError&) {
+        // A frame alone may not determine the pose: as bad as the start.
+        single_rotation.push_back(o.initial_angle_deg);
+        single_translation.push_back(o.initial_distance_m);
+      }
+    }
+    const RecordingCalibration joint =
+        CalibrateRecording(first.camera, frames, first.initial_cam_from_lidar, {});
+    joint_rotation.push_back(RotationErrorDeg(joint.report.cam_from_lidar, first.cam_from_lidar));
+    joint_translation.push_back(
+        TranslationError(joint.report.cam_from_lidar, first.cam_from_lidar));
+  }
+  SetWarningsEnabled(true);
+  std::cout << "joint median " << Median(joint_rotation) << " deg " << Median(joint_translation)
+            << " m; single " << Median(single_rotation) << " deg " << Median(single_translation)
+            << " m\n";
+  EXPECT_LT(Median(joint_rotation), 0.75 * Median(single_rotation));
+  EXPECT_LT(Median(joint_translation), 0.75 * Median(single_translation));
+}
+
+TEST(RecordingCalibration, BadInputGetsOneClearMessage) {
+  SetWarningsEnabled(false);
+  const SynthScene scene = GenerateSynthScene(RecordingScene(3));
+  const RecordingFrame good = AsRecording(scene, 3);
+  auto message_of = [&](const std::vector<RecordingFrame>& frames) -> std::string {
+    try {
+      CalibrateRecording(scene.camera, frames, scene.cam_from_lidar, {});
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // A cloud without planar segments: scattered points.
+  RecordingFrame scatter = good;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-20.0, 20.0);
+  for (auto& p : scatter.cloud.xyz) p = Eigen::Vector3d(std::abs(u(rng)) + 2.0, u(rng), u(rng) / 4);
+  scatter.cloud.ring.clear();
+  EXPECT_NE(message_of({scatter}).find("no planar segment"), std::string::npos)
+      << message_of({scatter});
+  // A mask of another size than the image, named.
+  RecordingFrame resized = good;
+  resized.masks[2] = cv::Mat1b::zeros(300, 480);
+  const std::string size_message = message_of({resized});
+  EXPECT_NE(size_message.find(resized.mask_names[2]), std::string::npos) << size_message;
+  EXPECT_NE(size_message.find("960x600"), std::string::npos) << size_message;
+  // Masks that match nothing in the sweep: no pair.
+  RecordingFrame elsewhere = good;
+  for (auto& m : elsewhere.masks) {
+    m.setTo(0);
+    cv::rectangle(m, cv::Rect(0, 0, 60, 40), cv::Scalar(255), cv::FILLED);
+  }
+  const std::string none = message_of({elsewhere});
+  EXPECT_TRUE(none.find("no mask could be paired") != std::string::npos ||
+              none.find("usable mask-segment pairs") != std::string::npos)
+      << none;
+  // No mask at all.
+  RecordingFrame empty = good;
+  empty.masks.clear();
+  empty.mask_names.clear();
+  EXPECT_NE(message_of({empty}).find("has no mask"), std::string::npos);
+  SetWarningsEnabled(true);
+}
+
+}  // namespace
+}  // namespace regcal

@@ -1,0 +1,37 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+//
+// `regcal calibrate --camera C --cloud P --image I --masks DIR --initial
+// INIT.json -o OUT/` (SPEC §7): the real-recording mode of SPEC §6. Each of
+// --cloud, --image and --masks may be given once per frame.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "regcal/solver/recording_calibration.h"
+
+namespace regcal {
+
+struct RecordingCommand {
+  std::string camera;               // camera JSON, calib.txt, calib_results.txt
+  std::vector<std::string> clouds;  // one per frame
+  std::vector<std::string> images;  // one per frame
+  std::vector<std::string> masks;   // one folder of PNG masks per frame
+  std::string initial;              // any file with cam_from_lidar (calib.txt too)
+  std::string output_dir;
+  RecordingOptions options;
+};
+
+// The PNG files of a folder (sorted by name), read as 0/255 masks of
+// width x height. Throws regcal::Error naming the folder or the file.
+void ReadMaskFolder(const std::string& folder, int width, int height,
+                    std::vector<std::string>* names, std::vector<cv::Mat1b>* masks,
+                    std::vector<std::string>* skipped);
+
+// Reads every input, calibrates, writes OUT/calibration.json (with the pairs
+// used and the masks and segments rejected, and why), the overlays and the
+// report; prints a summary.
+RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std::ostream& log);
+
+}  // namespace regcal
