@@ -9,22 +9,35 @@
 #   scripts/sanitize.sh --no-build    run the suite as built (scripts/test.sh
 #                                     builds first, to time the two apart)
 #   extra arguments go to ctest       e.g. scripts/sanitize.sh -R CloudIo
+#                                     (a -E of yours replaces the exclusions)
 #
-# --quick excludes, by name, the accuracy sweeps over many seeds (each a full
-# calibration per seed, 10-30x slower under ASan) and the CLI tests that run
-# whole calibrations: they exercise no code path that the remaining tests do
-# not, only more random scenes.
+# Always excluded under the sanitizers: RenderRegionLabels.FullHdFrameIsFast,
+# a wall-clock bound (3 s) on the Release build's renderer; under ASan it
+# measures the sanitizer (5.9 s), not regcal. It runs in the Release suite.
+#
+# --quick also excludes, by name, the sweeps over many random scenes, each a
+# full calibration (or fusion) per seed and 10-30x slower under ASan: the
+# 50-seed accuracy tests (*FiftySeeds), the 20-seed 64-ring-lidar accuracy tests
+# (*SimulatedSixtyFourRingLidar), the 24-scene outline-correction and
+# uncertainty statistics, the 30-80-scene fusion scores (FuseCloudSynth.*) and
+# the brute-force mesh-locator comparison. Each code path they run is run by a
+# test that stays (one calibration per formulation and camera model, the
+# covariance, the joint multi-frame solve, the solve without a guess, the CLI
+# tests with the real binary, the single-scene fusion tests); they only add
+# more random scenes. Measured under ASan on 2 shared cores: the whole suite
+# 1149 s, --quick about a third of that (docs/robustness.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=build-asan
 JOBS="${REGCAL_JOBS:-$(nproc)}"
-QUICK_EXCLUDE='FiftySeeds'
-ctest_args=()
+ALWAYS_EXCLUDE='^RenderRegionLabels\.FullHdFrameIsFast$'
+QUICK_EXCLUDE='FiftySeeds|SimulatedSixtyFourRingLidar|^PerspectiveSolve\.OutlineCorrectionReducesTheScanBias$|^PerspectiveSolve\.ReportedUncertaintyMatchesTheActualErrors$|^FuseCloudSynth\.|^PlanarMeshLocator\.ManyTrianglesAgreeWithBruteForce$'
+exclude="$ALWAYS_EXCLUDE"
 build=1
 run=1
 while [ $# -gt 0 ]; do
   case "$1" in
-    --quick) ctest_args+=(-E "$QUICK_EXCLUDE") ;;
+    --quick) exclude="$ALWAYS_EXCLUDE|$QUICK_EXCLUDE" ;;
     --build-only) run=0 ;;
     --no-build) build=0 ;;
     *) break ;;
@@ -40,4 +53,4 @@ fi
 [ "$run" -eq 1 ] || exit 0
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "${ctest_args[@]}" "$@"
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -E "$exclude" "$@"

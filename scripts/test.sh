@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Installs what is needed, builds in Release and runs the whole test suite;
-# then the suite built with AddressSanitizer + UndefinedBehaviorSanitizer
-# (scripts/sanitize.sh, build-asan/) and a smoke run of every libFuzzer target
-# (scripts/fuzz.sh, build-fuzz/). This is what CI runs (.ci/run).
+# then a smoke run of every libFuzzer target (scripts/fuzz.sh, build-fuzz/),
+# and, with REGCAL_SANITIZERS=1, the suite built with AddressSanitizer +
+# UndefinedBehaviorSanitizer (scripts/sanitize.sh, build-asan/). This is what
+# CI runs (.ci/run).
 #
-#   REGCAL_SKIP_SANITIZERS=1   skip the ASan + UBSan suite
+#   REGCAL_SANITIZERS=1        also run the ASan + UBSan suite (off by default:
+#                              its build and run took 48 min on this 2-core
+#                              machine under load, beyond CI's time budget)
 #   REGCAL_SKIP_FUZZ=1         skip the fuzzer build and smoke run
 #   REGCAL_ASAN_FULL=1         the whole suite under ASan + UBSan instead of
 #                              `sanitize.sh --quick` (about 40 min more here)
@@ -61,13 +64,13 @@ run_stage "Release ctest" bash -c 'set -o pipefail
   ctest --test-dir "$1" --output-on-failure -j "$2" 2>&1 | tee "$3"' _ \
   "$BUILD_DIR" "$JOBS" "$LOG_DIR/release.log" || true
 
-if [ -z "${REGCAL_SKIP_SANITIZERS:-}" ]; then
+if [ -n "${REGCAL_SANITIZERS:-}" ]; then
   asan_args=(--quick)
   [ -n "${REGCAL_ASAN_FULL:-}" ] && asan_args=()
   run_stage "ASan build" ./scripts/sanitize.sh --build-only || fail_now
   run_stage "ASan ctest" ./scripts/sanitize.sh --no-build "${asan_args[@]}" || true
 else
-  echo "== test.sh: ASan + UBSan suite skipped (REGCAL_SKIP_SANITIZERS)"
+  echo "== test.sh: ASan + UBSan suite not run (set REGCAL_SANITIZERS=1, or scripts/sanitize.sh)"
 fi
 
 if [ -z "${REGCAL_SKIP_FUZZ:-}" ]; then

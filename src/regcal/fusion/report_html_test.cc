@@ -20,7 +20,10 @@ int Count(const std::string& text, const std::string& what) {
 // RFC 4648 decoding (test oracle, independent of the encoder).
 std::string Base64Decode(const std::string& text) {
   std::string out;
-  int value = 0, bits = 0;
+  // Unsigned: the bits already output are shifted out of the top (a signed
+  // int overflowed after five characters, undefined behaviour under UBSan).
+  unsigned value = 0;
+  int bits = 0;
   for (char c : text) {
     int d;
     if (c >= 'A' && c <= 'Z')

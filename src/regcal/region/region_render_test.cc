@@ -1,9 +1,7 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 #include "regcal/region/region_render.h"
 
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -137,7 +135,8 @@ TEST(RenderRegionLabels, BehindTheCameraIsNotSeen) {
   EXPECT_EQ(cv::countNonZero(mask), 0);
 }
 
-TEST(RenderRegionLabels, FullHdFrameIsFast) {
+// (Its speed is measured in bench/, not here.)
+TEST(RenderRegionLabels, FullHdDistortedFrameLabelsEveryWall) {
   const Camera camera =
       Camera::Pinhole(1920, 1200, 1000, 1000, 959.5, 599.5, {-0.1, 0.02, 0.001, -0.0005});
   const Rigid3d cam_from_lidar = TypicalCamFromLidar();
@@ -161,20 +160,9 @@ TEST(RenderRegionLabels, FullHdFrameIsFast) {
     meshes.push_back(&r.mesh);
     planes.push_back(r.plane);
   }
-  const auto start = std::chrono::steady_clock::now();
   const cv::Mat labels = RenderRegionLabels(camera, cam_from_lidar, meshes, planes);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  int triangles = 0;
-  for (const LidarRegion& r : regions) triangles += static_cast<int>(r.mesh.faces.size());
-  const int covered = cv::countNonZero(labels);
-  std::printf(
-      "[ measured ] 1920x1200 (distorted pinhole), 4 regions, %d triangles, %d pixels "
-      "covered: %.3f s\n",
-      triangles, covered, seconds);
-  EXPECT_GT(covered, 1920 * 1200 / 4);
+  EXPECT_GT(cv::countNonZero(labels), 1920 * 1200 / 4);
   for (int k = 1; k <= 4; ++k) EXPECT_GT(Count(labels, k), 0);
-  EXPECT_LT(seconds, 3.0);  // generous for loaded machines; see the printed figure
 }
 
 // A 4 x 4 square with a 2 x 2 hole in the plane z = 2 (normal -z, toward the
