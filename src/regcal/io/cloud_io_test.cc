@@ -442,6 +442,15 @@ TEST(CloudIo, BinaryBodyStartingWithAHeaderLineIsRefused) {
   body.resize(24, '\0');
   WriteFile(path, head + body);
   EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "('FIELDS')");
+  // However many comment and empty lines come first (found by fuzz_pcd: 64
+  // lines were looked at, and COLUMNS came after 80).
+  body.clear();
+  for (int i = 0; i < 200; ++i) body += i % 2 == 0 ? "#\n" : "\n";
+  body += "COLUMNS a\n";
+  WriteFile(path, head + body);
+  message = ErrorMessage([&]() { ReadPointCloud(path); });
+  EXPECT_CONTAINS(message, path);
+  EXPECT_CONTAINS(message, "binary data starts with a header line ('COLUMNS')");
   // The control: ordinary float bytes read.
   WriteFile(path, head + FloatBytes({1, 2, 3, 4, 5, 6}));
   EXPECT_EQ(ReadPointCloud(path).size(), 2u);

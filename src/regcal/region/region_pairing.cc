@@ -140,6 +140,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   std::vector<bool> mask_usable(num_masks, false);
   std::vector<long long> mask_pixels(num_masks, 0);
   std::vector<cv::Rect> mask_box(num_masks);
+  std::vector<double> mask_thickness(num_masks, 0.0);  // full-resolution pixels
   for (size_t m = 0; m < num_masks; ++m) {
     const std::string& name = m < mask_names.size() ? mask_names[m] : std::to_string(m);
     if (masks[m].cols != camera.width || masks[m].rows != camera.height) {
@@ -154,6 +155,23 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
           {static_cast<int>(m), "too small (" + std::to_string(mask_pixels[m]) + " pixels, below " +
                                     std::to_string(options.min_mask_pixels) + ")"});
       continue;
+    }
+    // Thickness 2 A / P: a line, a pole or a curb is all boundary, and
+    // neither its overlap on the grid nor its moments can be trusted.
+    {
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(masks[m].clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+      double perimeter = 0.0;
+      for (const auto& c : contours) perimeter += cv::arcLength(c, true);
+      const double thickness = perimeter > 0 ? 2.0 * mask_pixels[m] / perimeter : 0.0;
+      mask_thickness[m] = thickness;
+      if (thickness < options.min_thickness_px) {
+        result.rejected_masks.push_back(
+            {static_cast<int>(m), "too thin (" + Fixed(thickness, 1) + " px across on average, "
+                                  "below " + Fixed(options.min_thickness_px, 0) +
+                                  "): its outline would decide everything"});
+        continue;
+      }
     }
     cv::Mat resized;
     cv::resize(masks[m], resized, grid_size, 0, 0, cv::INTER_AREA);
@@ -214,7 +232,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   // footprint moved toward the mask's centroid, by `centre` plus at most
   // `deviation` grid pixels.
   const int radius = static_cast<int>(std::ceil(options.search_radius_px / s));
-  auto score = [&](size_t m, size_t k, cv::Point2d centre, double deviation,
+  auto score = [&](size_t m, size_t k, cv::Point2d centre, double deviation, bool near_common,
                    RegionMatch* match) {
     const cv::Mat1b clipped =
         ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
@@ -226,9 +244,13 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     match->segment = static_cast<int>(k);
     match->mask_covered = all > 0 ? static_cast<double>(count) / all : 0.0;
     match->segment_seen = seen_fraction[k];
+    // Near the common shift, a thin mask may move by at most half its
+    // thickness: farther it may land on a look-alike beside it.
+    const double allowed =
+        near_common ? std::min(deviation, std::max(1.0, 0.5 * mask_thickness[m] / s)) : deviation;
     cv::Point2d d = mask_set.centroid - footprint[k].centroid - centre;
     const double len = std::hypot(d.x, d.y);
-    if (len > deviation) d *= deviation / len;
+    if (len > allowed) d *= allowed / len;
     d += centre;
     const cv::Point shift(static_cast<int>(std::lround(d.x)), static_cast<int>(std::lround(d.y)));
     const cv::Point base(static_cast<int>(std::lround(centre.x)),
@@ -244,7 +266,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   };
   std::vector<std::vector<RegionMatch>> candidates(num_masks);
   std::vector<std::vector<double>> iou(num_masks, std::vector<double>(num_segments, 0.0));
-  auto score_all = [&](cv::Point2d centre, double deviation) {
+  auto score_all = [&](cv::Point2d centre, double deviation, bool near_common) {
     for (size_t m = 0; m < num_masks; ++m) {
       candidates[m].clear();
       std::fill(iou[m].begin(), iou[m].end(), 0.0);
@@ -255,7 +277,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
       for (size_t k = 0; k < num_segments; ++k) {
         if (!segment_usable[k] || (reach & footprint[k].box).area() == 0) continue;
         RegionMatch match;
-        if (!score(m, k, centre, deviation, &match)) continue;
+        if (!score(m, k, centre, deviation, near_common, &match)) continue;
         // A mask mostly outside what the lidar saw of this surface cannot be
         // compared with it (SPEC §6): its score counts only when covered.
         iou[m][k] = match.mask_covered >= options.min_mask_covered ? match.iou : 0.0;
@@ -263,7 +285,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
       }
     }
   };
-  score_all(cv::Point2d(0, 0), radius);
+  score_all(cv::Point2d(0, 0), radius, false);
   // A pose error moves every projection about alike: the median shift of the
   // good candidates is the common part, and each candidate is scored again
   // with its own shift near it, so that a segment cannot reach a neighbouring
@@ -280,7 +302,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
       std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
       std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
       const cv::Point2d common(xs[xs.size() / 2], ys[ys.size() / 2]);
-      score_all(common, std::max(2.0, 0.25 * radius));
+      score_all(common, std::max(2.0, 0.25 * radius), true);
     }
   }
 

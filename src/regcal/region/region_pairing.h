@@ -32,6 +32,9 @@ struct PairingOptions {
   // best one's IoU.
   double max_ambiguity = 0.75;
   long long min_mask_pixels = 400;
+  // Masks thinner than this on average (2 area / perimeter, pixels) are left
+  // out: lines, poles, curbs.
+  double min_thickness_px = 12.0;
   int min_segment_points = 30;
   // Fraction of a segment's points that must project into the image, and of
   // a mask's pixels that must fall inside the segment's lidar coverage.

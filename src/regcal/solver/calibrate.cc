@@ -92,7 +92,8 @@ PreparedRegion PrepareRegion(const Camera& camera, const RegionPair& pair, int f
     const double image_error = SamplingError(static_cast<double>(r.mask_pixels));
     const double lidar_error =
         pair.lidar.scan.valid() ? SamplingError(static_cast<double>(pair.lidar.points.size())) : 0.0;
-    r.weight = 1.0 / std::hypot(image_error, lidar_error);
+    r.weight = 1.0 / std::sqrt(image_error * image_error + lidar_error * lidar_error +
+                               options.model_relative_error * options.model_relative_error);
   }
   if (sphere) {
     long long invalid = 0;

@@ -37,6 +37,11 @@ struct SolveOptions {
   // moment error (residual / region weight), so that one wrong pair cannot
   // drag the pose away (SPEC §6); 0: plain least squares.
   double robust_relative_error = 0.0;
+  // Relative moment error every region has beyond its sampling (added in
+  // quadrature to it in the region weights): generic masks and automatic
+  // segments of real recordings disagree by a few percent of their area
+  // whatever their size, so that a huge region must not outweigh the rest.
+  double model_relative_error = 0.0;
 };
 
 // Throws regcal::Error for bad input (a region behind the camera, an empty

@@ -332,6 +332,7 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
   // 2. Rounds of pairing, clipping and solving.
   SolveOptions solve = options.solve;
   solve.robust_relative_error = options.robust_relative_error;
+  solve.model_relative_error = std::max(solve.model_relative_error, options.model_relative_error);
   solve.compute_delta = false;
   solve.edge_on_deg = std::max(solve.edge_on_deg, options.edge_on_deg);
   const double pixels_per_degree = PixelsPerDegree(camera);

@@ -54,8 +54,10 @@ struct RecordingOptions {
   // and the pairs stay the same.
   double converged_rotation_deg = 0.005;
   double converged_translation_m = 0.001;
-  // Cauchy scale of the per-region loss (relative moment error).
+  // Cauchy scale of the per-region loss (relative moment error), and the
+  // relative error every pair has beyond its sampling (SolveOptions).
   double robust_relative_error = 0.05;
+  double model_relative_error = 0.02;
   // Pairs whose mask keeps fewer pixels after clipping are left out.
   long long min_clipped_mask_pixels = 300;
 };
