@@ -402,3 +402,82 @@ TEST_F(CliRobustness, InterruptLeavesNoPartialFile) {
 
 }  // namespace
 }  // namespace regcal
+
+namespace regcal {
+namespace {
+
+// The real-recording mode (SPEC §6) through the binary: a synthetic scan
+// scene as a user has it (sweep, image, a folder of masks, a start) is
+// calibrated, and each kind of bad input gets one clear message.
+class RecordingCli : public CliRobustness {};
+
+TEST_F(RecordingCli, CalibratesASceneAndRefusesBadInputClearly) {
+  TempDir dir;
+  const std::string scene = (dir.path() / "scene").string();
+  const RunResult made = Run({"synth", "--lidar", "scan", "--regions", "5", "--width", "960",
+                              "--height", "600", "--min-distance", "5", "--max-distance", "15",
+                              "--min-radius", "6", "--init-angle", "3", "--init-distance", "0.2",
+                              "--seed", "1", "-o", scene});
+  ASSERT_TRUE(made.exited && made.exit_code == 0) << made.err;
+  const std::string out = (dir.path() / "out").string();
+  std::vector<std::string> args = {"calibrate",  "--camera", scene + "/camera.json",
+                                   "--cloud",    scene + "/cloud.ply",
+                                   "--image",    scene + "/image.png",
+                                   "--masks",    scene + "/masks",
+                                   "--initial",  scene + "/initial.json",
+                                   "-o",         out};
+  const RunResult ok = Run(args);
+  ASSERT_TRUE(ok.exited && ok.exit_code == 0) << ok.err;
+  const std::string json = ReadFile(out + "/calibration.json");
+  EXPECT_NE(json.find("\"pairs\""), std::string::npos);
+  EXPECT_NE(json.find("\"rejected\""), std::string::npos);
+  EXPECT_NE(json.find("\"weak_directions\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/segments.png"));
+  const RunResult eval =
+      Run({"eval", "--truth", scene + "/truth.json", "--calibration", out + "/calibration.json"});
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  const auto rotation = eval.out.find("\"rotation_error_deg\": ");
+  ASSERT_NE(rotation, std::string::npos);
+  EXPECT_LT(std::stod(eval.out.substr(rotation + 22)), 0.6) << eval.out;
+
+  // A masks folder that does not exist.
+  std::vector<std::string> bad = args;
+  bad[8] = scene + "/no_such_folder";
+  RunResult r = Run(bad);
+  EXPECT_EQ(r.exit_code, 1);
+  ASSERT_EQ(r.ErrorLines().size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("no_such_folder"), std::string::npos) << r.err;
+  // A mask of another size than the image, named.
+  {
+    const std::string masks = (dir.path() / "small_masks").string();
+    fs::create_directories(masks);
+    cv::imwrite(masks + "/a.png", cv::Mat1b(100, 120, static_cast<unsigned char>(255)));
+    bad = args;
+    bad[8] = masks;
+    r = Run(bad);
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("a.png"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("960x600"), std::string::npos) << r.err;
+  }
+  // One image for two clouds.
+  bad = args;
+  bad.insert(bad.begin() + 5, {"--cloud", scene + "/cloud.ply"});
+  r = Run(bad);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("once per frame"), std::string::npos) << r.err;
+  // No start.
+  bad = args;
+  bad.erase(bad.begin() + 9, bad.begin() + 11);
+  r = Run(bad);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--initial"), std::string::npos) << r.err;
+  // A scene file and the recording inputs together.
+  bad = args;
+  bad.insert(bad.begin() + 1, scene + "/scene.yaml");
+  r = Run(bad);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("not both"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace regcal
