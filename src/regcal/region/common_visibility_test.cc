@@ -142,6 +142,32 @@ TEST(CommonVisibility, RoadMaskIsClippedBeyondTheLidarsRange) {
   EXPECT_EQ(cv::countNonZero(lost), 0);
 }
 
+TEST(PixelRays, BlendedRaysMatchTheModelsRays) {
+  // Strong distortion and a fisheye: every pixel's ray within 5e-5 rad
+  // (0.025 px at these focal lengths) of the model's own unprojection.
+  for (const Camera& camera :
+       {Camera::Pinhole(641, 483, 500, 505, 320.2, 241.7, {-0.3, 0.12, 0.001, -0.002}),
+        Camera::Fisheye(640, 480, 200, 200, 319.5, 239.5, {0.05, -0.01, 0.002, 0.0})}) {
+    const PixelRays rays(camera);
+    double worst = 0.0;
+    int invalid = 0, wx = -1, wy = -1;
+    for (int y = 0; y < camera.height; ++y)
+      for (int x = 0; x < camera.width; ++x) {
+        Eigen::Vector3d exact;
+        if (!camera.Unproject(Eigen::Vector2d(x, y), &exact)) continue;
+        if (!rays.Valid(x, y)) {
+          ++invalid;
+          continue;
+        }
+        const Eigen::Vector3d a = rays.Ray(x, y), b = exact.normalized();
+        const double err = std::atan2(a.cross(b).norm(), a.dot(b));
+        if (err > worst) { worst = err; wx = x; wy = y; }
+      }
+    EXPECT_LT(worst, 5e-5) << camera.ModelName() << " at " << wx << "," << wy;
+    EXPECT_EQ(invalid, 0) << camera.ModelName();
+  }
+}
+
 TEST(CommonVisibility, PointsOutsideTheImageOrBehindTheCameraAreNotSeen) {
   const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
   const Rigid3d cam_from_lidar = CamFromLidarAtOrigin();

@@ -53,8 +53,9 @@ cv::Mat1b ClipSmallMask(const cv::Mat1b& small, int scale, const PixelRays& rays
   const Eigen::Vector3d o = cam_from_lidar.TargetOriginInSource();
   const Eigen::Vector3d n_in_cam = cam_from_lidar.RotationMatrix() * plane.normal;
   const double numerator = plane.offset - plane.normal.dot(o);
-  for (int y = 0; y < small.rows; ++y)
-    for (int x = 0; x < small.cols; ++x) {
+  const cv::Rect box = cv::boundingRect(small);
+  for (int y = box.y; y < box.y + box.height; ++y)
+    for (int x = box.x; x < box.x + box.width; ++x) {
       if (small(y, x) == 0) continue;
       const int fx = std::min(rays.width() - 1, x * scale + scale / 2);
       const int fy = std::min(rays.height() - 1, y * scale + scale / 2);

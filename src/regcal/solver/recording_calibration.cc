@@ -312,6 +312,19 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
                               options.segmentation.max_plane_distance, 2.5, 2, &fs.segments);
     for (size_t k = 0; k < fs.segments.size(); ++k) {
       const std::string name = SegmentName(fs.segments, k);
+      // Segments nowhere near the image (a quarter of its size around it, at
+      // the start) cannot be paired: not meshed.
+      {
+        std::vector<Eigen::Vector3d> points;
+        for (int i : fs.segments[k].indices) points.push_back(frame.cloud.xyz[i]);
+        const double margin = -0.25 * std::max(camera.width, camera.height);
+        if (static_cast<int>(PointsSeenByCamera(points, camera, initial_cam_from_lidar, margin)
+                                 .size()) < options.pairing.min_segment_points) {
+          out.rejected_segments.push_back(
+              {static_cast<int>(f), name, "outside the camera's view at the start"});
+          continue;
+        }
+      }
       try {
         fs.regions.push_back(MeshPoints(name, frame.cloud, fs.segments[k].indices, fs.meshing));
         fs.segment_of_region.push_back(static_cast<int>(k));
