@@ -11,11 +11,7 @@
 #   extra arguments go to ctest       e.g. scripts/sanitize.sh -R CloudIo
 #                                     (a -E of yours replaces the exclusions)
 #
-# Always excluded under the sanitizers: RenderRegionLabels.FullHdFrameIsFast,
-# a wall-clock bound (3 s) on the Release build's renderer; under ASan it
-# measures the sanitizer (5.9 s), not regcal. It runs in the Release suite.
-#
-# --quick also excludes, by name, the sweeps over many random scenes, each a
+# --quick excludes, by name, the sweeps over many random scenes, each a
 # full calibration (or fusion) per seed and 10-30x slower under ASan: the
 # 50-seed accuracy tests (*FiftySeeds), the 20-seed 64-ring-lidar accuracy tests
 # (*SimulatedSixtyFourRingLidar), the 24-scene outline-correction and
@@ -24,20 +20,19 @@
 # test that stays (one calibration per formulation and camera model, the
 # covariance, the joint multi-frame solve, the solve without a guess, the CLI
 # tests with the real binary, the single-scene fusion tests); they only add
-# more random scenes. Measured under ASan on 2 shared cores: the whole suite
-# 1149 s, --quick about a third of that (docs/robustness.md).
+# more random scenes. Measured on 2 shared cores (docs/robustness.md): the
+# build 30 min, the whole suite 1018 s of ctest, --quick 650 s of it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=build-asan
 JOBS="${REGCAL_JOBS:-$(nproc)}"
-ALWAYS_EXCLUDE='^RenderRegionLabels\.FullHdFrameIsFast$'
 QUICK_EXCLUDE='FiftySeeds|SimulatedSixtyFourRingLidar|^PerspectiveSolve\.OutlineCorrectionReducesTheScanBias$|^PerspectiveSolve\.ReportedUncertaintyMatchesTheActualErrors$|^FuseCloudSynth\.|^PlanarMeshLocator\.ManyTrianglesAgreeWithBruteForce$'
-exclude="$ALWAYS_EXCLUDE"
+ctest_args=()
 build=1
 run=1
 while [ $# -gt 0 ]; do
   case "$1" in
-    --quick) exclude="$ALWAYS_EXCLUDE|$QUICK_EXCLUDE" ;;
+    --quick) ctest_args=(-E "$QUICK_EXCLUDE") ;;
     --build-only) run=0 ;;
     --no-build) build=0 ;;
     *) break ;;
@@ -53,4 +48,4 @@ fi
 [ "$run" -eq 1 ] || exit 0
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -E "$exclude" "$@"
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" "${ctest_args[@]}" "$@"

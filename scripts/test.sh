@@ -5,12 +5,14 @@
 # UndefinedBehaviorSanitizer (scripts/sanitize.sh, build-asan/). This is what
 # CI runs (.ci/run).
 #
-#   REGCAL_SANITIZERS=1        also run the ASan + UBSan suite (off by default:
-#                              its build and run took 48 min on this 2-core
-#                              machine under load, beyond CI's time budget)
+#   REGCAL_SANITIZERS=1        also run the ASan + UBSan suite, `--quick` (off
+#                              by default: on this 2-core machine its build
+#                              alone takes 30 min and build + --quick 41 min,
+#                              which would bring CI from 20 min to about an
+#                              hour, against the rule of well under 30)
 #   REGCAL_SKIP_FUZZ=1         skip the fuzzer build and smoke run
 #   REGCAL_ASAN_FULL=1         the whole suite under ASan + UBSan instead of
-#                              `sanitize.sh --quick` (about 40 min more here)
+#                              `sanitize.sh --quick` (about 6 min more here)
 #   REGCAL_FUZZ_SMOKE_RUNS=N   inputs per fuzz target, seeds included (2000)
 #
 # Every stage runs even when an earlier suite failed (a failed build stops

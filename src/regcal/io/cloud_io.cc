@@ -305,8 +305,8 @@ void CheckPcdBody(const std::string& path, const PcdHeader& h) {
     // starts like "COLUMNS ..." is taken as header and PCL allocates from it
     // (found by fuzz_pcd: allocation-size-too-big in pcl::PCDReader::read).
     // However many empty and comment lines come first: a limit of 64 lines
-    // let a body of 80 comment lines and then COLUMNS through (found by
-    // fuzz_pcd again). Ordinary binary data stops the scan at its first line.
+    // let a body of 64 comment and empty lines and then COLUMNS through
+    // (found by fuzz_pcd again). Ordinary binary data stops the scan at its first line.
     std::ifstream body(path, std::ios::binary);
     body.seekg(static_cast<std::streamoff>(h.data_offset));
     std::string line;

@@ -443,7 +443,7 @@ TEST(CloudIo, BinaryBodyStartingWithAHeaderLineIsRefused) {
   WriteFile(path, head + body);
   EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "('FIELDS')");
   // However many comment and empty lines come first (found by fuzz_pcd: 64
-  // lines were looked at, and COLUMNS came after 80).
+  // lines were looked at, and COLUMNS came on line 65).
   body.clear();
   for (int i = 0; i < 200; ++i) body += i % 2 == 0 ? "#\n" : "\n";
   body += "COLUMNS a\n";
