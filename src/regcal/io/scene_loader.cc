@@ -58,18 +58,8 @@ Camera LoadCamera(const SceneFile& scene) {
 // elevations, which no single region can tell, come from the frame's whole
 // cloud when the caller left them unset.
 MeshingOptions FrameMeshing(const MeshingOptions& meshing, const PointCloud* cloud) {
-  MeshingOptions options = meshing;
-  const ScanPattern defaults;
-  if (cloud == nullptr || options.scan.sensor_min_elevation != defaults.sensor_min_elevation ||
-      options.scan.sensor_max_elevation != defaults.sensor_max_elevation) {
-    return options;
-  }
-  const ScanPattern whole = EstimateScanPattern(cloud->xyz, cloud->ring);
-  if (whole.valid()) {
-    options.scan.sensor_min_elevation = whole.sensor_min_elevation;
-    options.scan.sensor_max_elevation = whole.sensor_max_elevation;
-  }
-  return options;
+  if (cloud == nullptr) return meshing;
+  return WithSensorElevationLimits(meshing, EstimateScanPattern(cloud->xyz, cloud->ring));
 }
 
 // The points of `cloud` labelled `label`, with their rings.

@@ -51,10 +51,6 @@ double Median(std::vector<double> values) {
 
 double Azimuth(const Eigen::Vector3d& p) { return std::atan2(p.y(), p.x()); }
 double Elevation(const Eigen::Vector3d& p) { return std::atan2(p.z(), p.head<2>().norm()); }
-Eigen::Vector3d BeamDirection(double azimuth, double elevation) {
-  return Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
-                         std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
-}
 
 // Angle between the directions of a and b seen from the origin,
 // atan2(|a x b|, a . b) (accurate for small angles, no normalisation needed).
@@ -405,6 +401,18 @@ void PeelHullSlivers(const std::vector<Eigen::Vector2d>& xy, std::vector<Eigen::
 }
 
 }  // namespace
+
+MeshingOptions WithSensorElevationLimits(const MeshingOptions& meshing, const ScanPattern& whole) {
+  MeshingOptions options = meshing;
+  const ScanPattern defaults;
+  const bool set_by_caller = options.scan.sensor_min_elevation != defaults.sensor_min_elevation ||
+                             options.scan.sensor_max_elevation != defaults.sensor_max_elevation;
+  if (!set_by_caller && whole.valid()) {
+    options.scan.sensor_min_elevation = whole.sensor_min_elevation;
+    options.scan.sensor_max_elevation = whole.sensor_max_elevation;
+  }
+  return options;
+}
 
 ScanPattern EstimateScanPattern(const std::vector<Eigen::Vector3d>& points,
                                 const std::vector<int>& rings) {

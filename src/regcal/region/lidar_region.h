@@ -82,6 +82,12 @@ LidarRegion MeshFromPoints(const std::string& name, const std::vector<Eigen::Vec
 ScanPattern EstimateScanPattern(const std::vector<Eigen::Vector3d>& points,
                                 const std::vector<int>& rings);
 
+// `meshing` with the sensor's lowest and highest ring elevations taken from
+// the pattern of a whole sweep (EstimateScanPattern of the whole cloud; no
+// single region can tell them), unless the caller set them or the sweep has
+// no ring structure.
+MeshingOptions WithSensorElevationLimits(const MeshingOptions& meshing, const ScanPattern& whole);
+
 // A region given directly as a triangle mesh (the paper's synthetic
 // experiments). Checks planarity, fits the plane, projects the vertices on it
 // and orients the faces consistently. Throws regcal::Error naming `name`.

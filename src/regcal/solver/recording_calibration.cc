@@ -38,18 +38,6 @@ double RotationDeg(const Rigid3d& a, const Rigid3d& b) {
   return a.rotation.angularDistance(b.rotation) * 180.0 / kPi;
 }
 
-// The meshing options of one cloud: its sensor's lowest and highest rings
-// (SPEC §3), which no single segment can tell.
-MeshingOptions CloudMeshing(const PointCloud& cloud, const MeshingOptions& meshing) {
-  MeshingOptions options = meshing;
-  const ScanPattern whole = EstimateScanPattern(cloud.xyz, cloud.ring);
-  if (whole.valid()) {
-    options.scan.sensor_min_elevation = whole.sensor_min_elevation;
-    options.scan.sensor_max_elevation = whole.sensor_max_elevation;
-  }
-  return options;
-}
-
 LidarRegion MeshPoints(const std::string& name, const PointCloud& cloud,
                        const std::vector<int>& indices, const MeshingOptions& meshing) {
   std::vector<Eigen::Vector3d> points;
@@ -265,23 +253,6 @@ double WeightedDelta(const Camera& camera, const Rigid3d& pose, const std::vecto
 
 }  // namespace
 
-std::vector<LidarRegion> MeshedSegments(const PointCloud& cloud, const SegmentationOptions& seg,
-                                        const MeshingOptions& meshing,
-                                        std::vector<std::string>* dropped) {
-  const std::vector<CloudSegment> segments = SegmentPlanes(cloud, seg);
-  const MeshingOptions options = CloudMeshing(cloud, meshing);
-  std::vector<LidarRegion> regions;
-  for (size_t k = 0; k < segments.size(); ++k) {
-    const std::string name = SegmentName(segments, k);
-    try {
-      regions.push_back(MeshPoints(name, cloud, segments[k].indices, options));
-    } catch (const Error& e) {
-      if (dropped) dropped->push_back(name + ": " + e.what());
-    }
-  }
-  return regions;
-}
-
 RecordingCalibration CalibrateRecording(const Camera& camera,
                                         const std::vector<RecordingFrame>& frames,
                                         const Rigid3d& initial_cam_from_lidar,
@@ -307,9 +278,10 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
                     "; give masks made from this camera's images, at full resolution");
     FrameSegments& fs = segmented[f];
     fs.segments = SegmentPlanes(frame.cloud, options.segmentation);
-    fs.meshing = CloudMeshing(frame.cloud, options.meshing);
-    CompleteSegmentBoundaries(frame.cloud, EstimateScanPattern(frame.cloud.xyz, frame.cloud.ring),
-                              options.segmentation.max_plane_distance, 2.5, 2, &fs.segments);
+    const ScanPattern sweep = EstimateScanPattern(frame.cloud.xyz, frame.cloud.ring);
+    fs.meshing = WithSensorElevationLimits(options.meshing, sweep);
+    CompleteSegmentBoundaries(frame.cloud, sweep, options.segmentation.max_plane_distance, 2.5, 2,
+                              &fs.segments);
     for (size_t k = 0; k < fs.segments.size(); ++k) {
       const std::string name = SegmentName(fs.segments, k);
       // Segments nowhere near the image (a quarter of its size around it, at

@@ -93,12 +93,6 @@ struct RecordingCalibration {
   bool kept_initial = false;
 };
 
-// The segments of one cloud, meshed (names "plane K" / "reflectivity K (of
-// plane J)"); segments that cannot be meshed are left out with a reason.
-std::vector<LidarRegion> MeshedSegments(const PointCloud& cloud, const SegmentationOptions& seg,
-                                        const MeshingOptions& meshing,
-                                        std::vector<std::string>* dropped = nullptr);
-
 // Throws regcal::Error for unusable input (a cloud without planar segments,
 // masks of another size than the image, no pair found) and
 // regcal::SolveError when the first solve fails; messages say what to do.
