@@ -32,3 +32,19 @@ foreach(target ${REGCAL_FUZZ_TARGETS})
   set_target_properties(fuzz_${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
   add_dependencies(regcal_fuzzers fuzz_${target})
 endforeach()
+
+# The parsers' own unit tests (io/, core/, camera/; not the scene loader, which
+# needs the whole library), built against the same ASan + UBSan objects as the
+# fuzzers: the sanitizer subset that scripts/test.sh runs on every CI run
+# (scripts/sanitize.sh builds and runs the whole suite under ASan + UBSan).
+# Not part of `regcal_fuzzers`: build it with --target parsers_asan_test.
+find_package(GTest REQUIRED)
+file(GLOB parser_tests CONFIGURE_DEPENDS
+  ${REGCAL_SRC}/io/*_test.cc ${REGCAL_SRC}/core/*_test.cc ${REGCAL_SRC}/camera/*_test.cc)
+list(FILTER parser_tests EXCLUDE REGEX "scene_loader_test\\.cc$")
+add_executable(parsers_asan_test ${parser_tests})
+target_link_libraries(parsers_asan_test PRIVATE regcal_fuzz_io GTest::gtest GTest::gtest_main)
+target_compile_definitions(parsers_asan_test PRIVATE
+  REGCAL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+set_target_properties(parsers_asan_test PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

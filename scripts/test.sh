@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # Installs what is needed, builds in Release and runs the whole test suite;
-# then a smoke run of every libFuzzer target (scripts/fuzz.sh, build-fuzz/),
-# and, with REGCAL_SANITIZERS=1, the suite built with AddressSanitizer +
-# UndefinedBehaviorSanitizer (scripts/sanitize.sh, build-asan/). This is what
-# CI runs (.ci/run).
+# then the sanitizer subset: the parsers' unit tests (io/, core/, camera/)
+# under AddressSanitizer + UndefinedBehaviorSanitizer, built from the fuzzers'
+# instrumented objects (build-fuzz/tests/parsers_asan_test), and a smoke run of
+# every libFuzzer target (scripts/fuzz.sh, build-fuzz/); with
+# REGCAL_SANITIZERS=1, also the whole suite built with ASan + UBSan
+# (scripts/sanitize.sh, build-asan/). This is what CI runs (.ci/run).
 #
-#   REGCAL_SANITIZERS=1        also run the ASan + UBSan suite, `--quick` (off
-#                              by default: on this 2-core machine its build
-#                              alone takes 30 min and build + --quick 41 min,
-#                              which would bring CI from 20 min to about an
-#                              hour, against the rule of well under 30)
-#   REGCAL_SKIP_FUZZ=1         skip the fuzzer build and smoke run
+#   REGCAL_SANITIZERS=1        also run the whole ASan + UBSan suite, `--quick`
+#                              (off by default: on this 2-core machine its
+#                              build alone takes 30 min and build + --quick
+#                              41 min, which would bring CI from 20 min to about
+#                              an hour, against the rule of well under 30)
+#   REGCAL_SKIP_FUZZ=1         skip the fuzzer build, the ASan parser tests and
+#                              the fuzz smoke run
 #   REGCAL_ASAN_FULL=1         the whole suite under ASan + UBSan instead of
 #                              `sanitize.sh --quick` (about 6 min more here)
 #   REGCAL_FUZZ_SMOKE_RUNS=N   inputs per fuzz target, seeds included (2000)
@@ -94,6 +97,13 @@ if [ -z "${REGCAL_SKIP_FUZZ:-}" ]; then
     cmake --build --preset fuzz -j "$JOBS"
   }
   run_stage "fuzz build" fuzz_build || fail_now
+  # The sanitizer subset run on every CI run: the parsers' unit tests (io/,
+  # core/, camera/; 123 tests) built against the fuzzers' ASan + UBSan objects.
+  run_stage "ASan parsers" bash -c 'set -e
+    cmake --build build-fuzz --target parsers_asan_test -j "$1"
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      build-fuzz/tests/parsers_asan_test --gtest_brief=1' _ "$JOBS" || true
   run_stage "fuzz smoke" env REGCAL_FUZZ_NO_BUILD=1 \
     REGCAL_FUZZ_RUNS="${REGCAL_FUZZ_SMOKE_RUNS:-2000}" ./scripts/fuzz.sh || true
 else

@@ -21,13 +21,13 @@
 
 // A point with the fields of a spinning lidar with region labels, ring as
 // uint16 (as Velodyne drivers write it) and label as int32.
-struct PointXYZIRL {
+struct EIGEN_ALIGN16 PointXYZIRL {
   PCL_ADD_POINT4D;
   float intensity;
   std::uint16_t ring;
   std::int32_t label;
   PCL_MAKE_ALIGNED_OPERATOR_NEW
-} EIGEN_ALIGN16;
+};
 POINT_CLOUD_REGISTER_POINT_STRUCT(PointXYZIRL,
                                   (float, x, x)(float, y, y)(float, z, z)(float, intensity,
                                                                           intensity)(
