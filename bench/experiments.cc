@@ -5,11 +5,15 @@
 //
 //   regcal_experiments accuracy --camera pinhole --seeds 50 [--scan] [--no-outline-correction]
 //   regcal_experiments basin --seeds 20
+//   regcal_experiments recording --folder data/calibanything-ours1 --draws 20
+//     (issue 5: the real frame calibrated from the reference perturbed by 3 deg
+//     about each axis, and from random draws of 3 deg and 0.2 m)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -18,6 +22,12 @@
 #include <opencv2/core.hpp>
 
 #include "regcal/core/error.h"
+#include "regcal/io/calibration_io.h"
+#include "regcal/io/camera_io.h"
+#include "regcal/io/cloud_io.h"
+#include "regcal/solver/recording_calibration.h"
+#include "regcal/tools/fuse_command.h"
+#include "regcal/tools/recording_command.h"
 #include "regcal/moments/sphere_moments.h"
 #include "regcal/solver/calibrate.h"
 #include "regcal/solver/initial_pose.h"
@@ -213,6 +223,96 @@ void ResidualsAtTruth(const SynthOptions& synth, const MeshingOptions& meshing, 
   }
 }
 
+// Issue 5 figures: one real frame (a CalibAnything folder: calib.txt with the
+// reference T, calib.pcd, calib.jpg, masks/) calibrated from perturbed starts.
+// Start 0 is the producers' test (the reference rotated by `angle` deg about
+// the lidar's x, y and z axes in turn); then `draws` random starts: a rotation
+// by `angle` deg about a uniformly random axis and the camera centre moved
+// `distance` m in a uniformly random direction (seeded, reproducible).
+void RecordingExperiment(const std::string& folder, int draws, double angle_deg,
+                         double distance_m, unsigned seed, const RecordingOptions& options,
+                         bool per_draw) {
+  const std::string calib = folder + "/calib.txt";
+  const cv::Mat3b image = DecodeImage(folder + "/calib.jpg");
+  const Camera camera = ReadCamera(calib, image.cols, image.rows);
+  const Rigid3d reference = ReadCamFromLidar(calib);
+  std::vector<RecordingFrame> frames(1);
+  frames[0].cloud_path = folder + "/calib.pcd";
+  frames[0].image_path = folder + "/calib.jpg";
+  frames[0].cloud = ReadPointCloud(frames[0].cloud_path);
+  ReadMaskFolder(folder + "/masks", camera.width, camera.height, &frames[0].mask_names,
+                 &frames[0].masks, nullptr);
+  const double a = angle_deg * kPi / 180.0;
+  std::vector<Rigid3d> starts;
+  {
+    const Eigen::Matrix3d rpy = (Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+    starts.push_back(reference * Rigid3d(rpy, Eigen::Vector3d::Zero()));
+  }
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  auto random_unit = [&]() {
+    Eigen::Vector3d v(normal(rng), normal(rng), normal(rng));
+    return Eigen::Vector3d(v.normalized());
+  };
+  for (int d = 0; d < draws; ++d) {
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(a, random_unit()).toRotationMatrix();
+    // cam_from_lidar = (R, t): the camera centre in the lidar frame is -R^T t.
+    const Eigen::Matrix3d rotation = r * reference.rotation.toRotationMatrix();
+    const Eigen::Vector3d centre = reference.TargetOriginInSource() + distance_m * random_unit();
+    starts.push_back(Rigid3d(rotation, -rotation * centre));
+  }
+  std::vector<double> rot, tra, ms;
+  int good = 0, refused = 0;
+  std::printf("| start | start error | rotation error (deg) | translation error (m) | "
+              "camera-frame translation error x, y, z (m) | pairs | time (ms) | note |\n"
+              "|---|---|---|---|---|---|---|---|\n");
+  for (size_t s = 0; s < starts.size(); ++s) {
+    const double start_rot = RotationErrorDeg(starts[s], reference);
+    const double start_tra = TranslationError(starts[s], reference);
+    Rigid3d answer = starts[s];
+    std::string note;
+    int pairs = 0;
+    double time_ms = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      const RecordingCalibration r = CalibrateRecording(camera, frames, starts[s], options);
+      answer = r.report.cam_from_lidar;
+      pairs = static_cast<int>(r.pairs.size());
+      if (r.kept_initial) note = "start kept (delta)";
+      for (const auto& w : r.report.warnings)
+        if (note.empty()) note = w.substr(0, 60);
+      if (per_draw) {
+        for (const auto& p : r.pairs) std::fprintf(stderr, "  %s~%s", p.mask.c_str(), p.segment.c_str());
+        std::fprintf(stderr, "\n");
+      }
+    } catch (const Error& e) {
+      ++refused;
+      note = std::string("refused: ") + std::string(e.what()).substr(0, 80);
+    }
+    time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double er = RotationErrorDeg(answer, reference);
+    const double et = TranslationError(answer, reference);
+    // Camera centre error, in the reference camera's axes.
+    const Eigen::Vector3d dc = reference.rotation *
+                               (answer.TargetOriginInSource() - reference.TargetOriginInSource());
+    if (er <= 0.3 && et <= 0.10) ++good;
+    rot.push_back(er);
+    tra.push_back(et);
+    ms.push_back(time_ms);
+    std::printf("| %s | %.2f deg, %.3f m | %.3f | %.3f | %+.3f, %+.3f, %+.3f | %d | %.0f | %s |\n",
+                s == 0 ? "3 deg per axis" : ("draw " + std::to_string(s)).c_str(), start_rot,
+                start_tra, er, et, dc.x(), dc.y(), dc.z(), pairs, time_ms, note.c_str());
+    std::fflush(stdout);
+  }
+  std::vector<double> draw_rot(rot.begin() + 1, rot.end()), draw_tra(tra.begin() + 1, tra.end());
+  std::printf("\nmedian over the %d random draws: %.3f deg, %.3f m; within 0.3 deg / 10 cm: %d of "
+              "%zu starts; refused: %d; median time %.0f ms\n",
+              draws, Median(draw_rot), Median(draw_tra), good, starts.size(), refused, Median(ms));
+}
+
 }  // namespace
 }  // namespace regcal
 
@@ -255,7 +355,41 @@ int main(int argc, char** argv) {
   auto* basin = app.add_subcommand("basin", "success rate against the start error");
   basin->add_option("--seeds", seeds);
   basin->add_option("--camera", synth.camera);
+  auto* rec = app.add_subcommand("recording", "issue 5: a real CalibAnything frame from perturbed starts");
+  std::string folder = "data/calibanything-ours1";
+  int draws = 20;
+  double rec_angle = 3.0, rec_distance = 0.2;
+  unsigned rec_seed = 5;
+  bool per_draw = false;
+  RecordingOptions rec_options;
+  rec->add_option("--folder", folder);
+  rec->add_option("--draws", draws);
+  rec->add_option("--angle", rec_angle, "deg");
+  rec->add_option("--distance", rec_distance, "m");
+  rec->add_option("--seed", rec_seed);
+  rec->add_option("--initial-error", rec_options.initial_error_deg);
+  rec->add_option("--max-translation", rec_options.max_translation_from_start_m);
+  rec->add_option("--initial-translation-error", rec_options.initial_translation_error_m);
+  rec->add_option("--model-error", rec_options.model_relative_error);
+  rec->add_option("--robust-error", rec_options.robust_relative_error);
+  rec->add_option("--rounds", rec_options.max_rounds);
+  bool late_limits = false;
+  rec->add_flag("--late-limits", late_limits, "clip at the lidar's limits from the third round only");
+  bool no_prior = false;
+  rec->add_flag("--no-prior", no_prior);
+  rec->add_flag("--per-draw", per_draw, "print each draw's pairs (stderr)");
   CLI11_PARSE(app, argc, argv);
+  if (rec->parsed()) {
+    rec_options.use_start_prior = !no_prior;
+    rec_options.clip_lidar_limits_from_start = !late_limits;
+    try {
+      RecordingExperiment(folder, draws, rec_angle, rec_distance, rec_seed, rec_options, per_draw);
+    } catch (const Error& e) {
+      std::cerr << e.what() << "\n";
+      return 1;
+    }
+    return 0;
+  }
 
   MeshingOptions meshing;
   meshing.correct_outline = !no_correction;

@@ -3,6 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
+
+#include <opencv2/imgproc.hpp>
 
 namespace regcal {
 namespace {
@@ -90,6 +94,221 @@ LidarCoverage CoverageOfRegion(const LidarRegion& region, double range_margin) {
   return c;
 }
 
+namespace {
+
+// Calls fn(x, y, X) for every mask pixel whose ray from the camera centre
+// meets `plane` (lidar frame) in front of the camera at X (lidar frame), and
+// fn(x, y, nullptr) for the others. Ray X = o + lambda d, o the camera centre,
+// d = R^T ray; it meets n . X = offset at lambda = (offset - n . o) / (n . d).
+template <typename Fn>
+void ForEachMaskPointOnPlane(const cv::Mat1b& mask, const PixelRays& rays,
+                             const Rigid3d& cam_from_lidar, const Plane& plane, Fn fn) {
+  const Eigen::Matrix3d lidar_from_cam_rotation = cam_from_lidar.RotationMatrix().transpose();
+  const Eigen::Vector3d o = cam_from_lidar.TargetOriginInSource();
+  const Eigen::Vector3d n_in_cam = cam_from_lidar.RotationMatrix() * plane.normal;
+  const double numerator = plane.offset - plane.normal.dot(o);
+  for (int y = 0; y < mask.rows; ++y) {
+    const unsigned char* in = mask.ptr<unsigned char>(y);
+    for (int x = 0; x < mask.cols; ++x) {
+      if (in[x] == 0) continue;
+      bool hit = false;
+      if (rays.Valid(x, y)) {
+        const Eigen::Vector3d d_cam = rays.Ray(x, y);
+        const double denominator = n_in_cam.dot(d_cam);
+        if (std::abs(denominator) > 1e-12) {
+          const double lambda = numerator / denominator;
+          if (lambda > 0.0 && std::isfinite(lambda)) {
+            const Eigen::Vector3d point = o + lambda * (lidar_from_cam_rotation * d_cam);
+            fn(x, y, &point);
+            hit = true;
+          }
+        }
+      }
+      if (!hit) fn(x, y, nullptr);
+    }
+  }
+}
+
+}  // namespace
+
+void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask,
+                                const PixelRays& rays, const Rigid3d& cam_from_lidar,
+                                LidarCoverage* coverage, long long min_pixels,
+                                const std::vector<Eigen::Vector3d>* whole_points,
+                                const SweepByAzimuth* sweep) {
+  if (mask.cols != rays.width() || mask.rows != rays.height() || region.mesh.faces.empty())
+    return;
+  // The region's ring elevations (mean per ring), else the scan's step.
+  double gap_low = region.scan.elevation_step, gap_high = region.scan.elevation_step;
+  if (!region.rings.empty() && region.rings.size() == region.points.size()) {
+    std::map<int, std::pair<double, int>> per_ring;
+    for (size_t i = 0; i < region.points.size(); ++i) {
+      auto& [sum, count] = per_ring[region.rings[i]];
+      sum += Elevation(region.points[i]);
+      ++count;
+    }
+    std::vector<double> e;
+    for (const auto& [ring, sc] : per_ring) e.push_back(sc.first / sc.second);
+    std::sort(e.begin(), e.end());
+    if (e.size() >= 2) {
+      gap_low = e[1] - e[0];
+      gap_high = e[e.size() - 1] - e[e.size() - 2];
+    }
+  }
+  if (!(gap_low > 0.0) || !(gap_high > 0.0)) return;
+  double lo = 1e300, hi = -1e300;
+  for (const auto& f : region.mesh.faces)
+    for (int k = 0; k < 3; ++k) {
+      const double e = Elevation(region.mesh.vertices[f[k]]);
+      lo = std::min(lo, e);
+      hi = std::max(hi, e);
+    }
+  if (whole_points) {
+    // Half a gap past the mesh: the segment's next ring beyond the image.
+    bool lower = false, higher = false;
+    for (const auto& p : *whole_points) {
+      const double e = Elevation(p);
+      lower = lower || e < lo - 0.5 * gap_low;
+      higher = higher || e > hi + 0.5 * gap_high;
+    }
+    if (lower) coverage->min_elevation = std::max(coverage->min_elevation, lo);
+    if (higher) coverage->max_elevation = std::min(coverage->max_elevation, hi);
+  }
+  if (sweep && sweep->bins > 0) {
+    // The segment's points within half a gap of its lowest (highest) ring,
+    // and the sweep's returns at their azimuths a quarter to one and a half
+    // gaps beyond: nearer than the plane along their ray (by more than 3 %)
+    // = hidden, else (on or behind the plane, or the ray misses it) = seen.
+    const std::vector<Eigen::Vector3d>& points = whole_points ? *whole_points : region.points;
+    double e_min = 1e300, e_max = -1e300;
+    for (const auto& p : points) {
+      e_min = std::min(e_min, Elevation(p));
+      e_max = std::max(e_max, Elevation(p));
+    }
+    const Plane& plane = region.plane;
+    auto hidden_beyond = [&](bool low) {
+      const double gap = low ? gap_low : gap_high;
+      const double edge = low ? e_min : e_max;
+      std::vector<char> done(sweep->bins, 0);
+      int hidden = 0, seen = 0;
+      for (const auto& p : points) {
+        const double e = Elevation(p);
+        if (low ? e > edge + 0.5 * gap : e < edge - 0.5 * gap) continue;
+        const int bin = sweep->Bin(p);
+        if (done[bin]) continue;
+        done[bin] = 1;
+        const double azimuth = std::atan2(p.y(), p.x());
+        // Range at which the ray of elevation e at this azimuth meets the plane.
+        auto plane_range = [&](double e) {
+          const Eigen::Vector3d d(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth),
+                                  std::sin(e));
+          const double denominator = plane.normal.dot(d);
+          return std::abs(denominator) > 1e-9 ? plane.offset / denominator : -1.0;
+        };
+        // The sensor's next ring beyond the edge (within 10 deg; the rings of
+        // some sensors are 5 deg apart at the bottom).
+        const double ring = sweep->NextRing(low ? edge - 0.25 * gap : edge + 0.25 * gap, low,
+                                            10.0 * kPi / 180.0);
+        if (!std::isfinite(ring)) continue;
+        const double tolerance = 0.1 * kPi / 180.0;
+        bool any = false;
+        for (const auto& [eq, range] : sweep->returns[bin]) {
+          if (std::abs(eq - ring) > tolerance) continue;
+          any = true;
+          const double lambda = plane_range(eq);
+          if (lambda > 0.0 && range < 0.97 * lambda)
+            ++hidden;
+          else
+            ++seen;
+        }
+        const double lambda = plane_range(ring);
+        if (!any && ring < 0.0 && lambda > 0.0 && lambda < 100.0) ++hidden;
+      }
+      return hidden >= 3 && hidden >= seen;
+    };
+    if (hidden_beyond(true)) coverage->min_elevation = std::max(coverage->min_elevation, lo);
+    if (hidden_beyond(false)) coverage->max_elevation = std::min(coverage->max_elevation, hi);
+  }
+  long long below = 0, above = 0;
+  ForEachMaskPointOnPlane(mask, rays, cam_from_lidar, region.plane,
+                          [&](int, int, const Eigen::Vector3d* point) {
+                            if (!point) return;
+                            const double e = Elevation(*point);
+                            if (e < lo - gap_low) ++below;
+                            if (e > hi + gap_high) ++above;
+                          });
+  if (below >= min_pixels) coverage->min_elevation = std::max(coverage->min_elevation, lo);
+  if (above >= min_pixels) coverage->max_elevation = std::min(coverage->max_elevation, hi);
+}
+
+int SweepByAzimuth::Bin(const Eigen::Vector3d& p) const {
+  const double azimuth = std::atan2(p.y(), p.x());  // [-pi, pi]
+  const int bin = static_cast<int>(std::floor((azimuth + kPi) / (2.0 * kPi) * bins));
+  return std::max(0, std::min(bins - 1, bin));
+}
+
+double SweepByAzimuth::NextRing(double from, bool down, double max_span,
+                                int min_returns) const {
+  const double step = 0.05 * kPi / 180.0;
+  const int n = static_cast<int>(per_elevation.size());
+  const int start = static_cast<int>(std::floor((from + 0.5 * kPi) / step));
+  const int span = static_cast<int>(std::ceil(max_span / step));
+  for (int i = 0; i <= span; ++i) {
+    const int k = down ? start - i : start + i;
+    if (k < 0 || k >= n) break;
+    if (per_elevation[k] >= min_returns) return (k + 0.5) * step - 0.5 * kPi;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+SweepByAzimuth IndexSweepByAzimuth(const std::vector<Eigen::Vector3d>& points, double min_range,
+                                   int bins) {
+  SweepByAzimuth sweep;
+  sweep.bins = std::max(1, bins);
+  sweep.returns.resize(sweep.bins);
+  sweep.per_elevation.assign(3600, 0);
+  for (const auto& p : points) {
+    const double range = p.norm();
+    if (!p.allFinite() || range < min_range) continue;
+    const double e = Elevation(p);
+    sweep.returns[sweep.Bin(p)].emplace_back(static_cast<float>(e), static_cast<float>(range));
+    const int k = static_cast<int>(std::floor((e + 0.5 * kPi) / (0.05 * kPi / 180.0)));
+    ++sweep.per_elevation[std::max(0, std::min(k, 3599))];
+  }
+  return sweep;
+}
+
+cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const cv::Mat1b& footprint,
+                             double min_fraction, double max_hole_fraction) {
+  cv::Mat1b filled = mask.clone();
+  if (footprint.size() != mask.size()) return filled;
+  const double max_hole = max_hole_fraction * static_cast<double>(cv::countNonZero(mask));
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  cv::findContours(mask.clone(), contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
+  for (size_t i = 0; i < contours.size(); ++i) {
+    if (hierarchy[i][3] < 0) continue;  // an outer boundary, not a hole
+    const cv::Rect box = cv::boundingRect(contours[i]);
+    cv::Mat1b hole = cv::Mat1b::zeros(box.size());
+    cv::drawContours(hole, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED,
+                     cv::LINE_8, cv::noArray(), 0, -box.tl());
+    long long inside = 0, covered = 0;
+    for (int y = 0; y < box.height; ++y)
+      for (int x = 0; x < box.width; ++x) {
+        if (!hole(y, x) || mask(box.y + y, box.x + x)) continue;
+        ++inside;
+        if (footprint(box.y + y, box.x + x)) ++covered;
+      }
+    if (inside == 0 || inside > max_hole ||
+        covered < min_fraction * static_cast<double>(inside))
+      continue;
+    for (int y = 0; y < box.height; ++y)
+      for (int x = 0; x < box.width; ++x)
+        if (hole(y, x)) filled(box.y + y, box.x + x) = 255;
+  }
+  return filled;
+}
+
 cv::Mat1b ClipMaskToCoverage(const cv::Mat1b& mask, const PixelRays& rays,
                              const Rigid3d& cam_from_lidar, const Plane& plane,
                              const LidarCoverage& coverage, long long* removed) {
@@ -99,34 +318,14 @@ cv::Mat1b ClipMaskToCoverage(const cv::Mat1b& mask, const PixelRays& rays,
     if (removed) *removed = cv::countNonZero(mask);
     return clipped;
   }
-  // Ray X = o + lambda d in the lidar frame, o the camera centre, d = R^T ray;
-  // it meets n . X = offset at lambda = (offset - n . o) / (n . d).
-  const Eigen::Matrix3d lidar_from_cam_rotation = cam_from_lidar.RotationMatrix().transpose();
-  const Eigen::Vector3d o = cam_from_lidar.TargetOriginInSource();
-  const Eigen::Vector3d n_in_cam = cam_from_lidar.RotationMatrix() * plane.normal;
-  const double numerator = plane.offset - plane.normal.dot(o);
-  for (int y = 0; y < mask.rows; ++y) {
-    const unsigned char* in = mask.ptr<unsigned char>(y);
-    unsigned char* out = clipped.ptr<unsigned char>(y);
-    for (int x = 0; x < mask.cols; ++x) {
-      if (in[x] == 0) continue;
-      bool keep = false;
-      if (rays.Valid(x, y)) {
-        const Eigen::Vector3d d_cam = rays.Ray(x, y);
-        const double denominator = n_in_cam.dot(d_cam);
-        if (std::abs(denominator) > 1e-12) {
-          const double lambda = numerator / denominator;
-          if (lambda > 0.0 && std::isfinite(lambda))
-            keep = coverage.Contains(o + lambda * (lidar_from_cam_rotation * d_cam));
-        }
-      }
-      if (keep) {
-        out[x] = 255;
-      } else {
-        ++taken;
-      }
-    }
-  }
+  ForEachMaskPointOnPlane(mask, rays, cam_from_lidar, plane,
+                          [&](int x, int y, const Eigen::Vector3d* point) {
+                            if (point && coverage.Contains(*point)) {
+                              clipped(y, x) = 255;
+                            } else {
+                              ++taken;
+                            }
+                          });
   if (removed) *removed = taken;
   return clipped;
 }

@@ -56,6 +56,61 @@ struct LidarCoverage {
 // too sparse).
 LidarCoverage CoverageOfRegion(const LidarRegion& region, double range_margin = 1.05);
 
+// A sweep's returns by azimuth bin, each as (elevation, range): what the
+// lidar saw next to a segment's first and last rings.
+struct SweepByAzimuth {
+  int bins = 0;
+  std::vector<std::vector<std::pair<float, float>>> returns;
+  // Returns per 0.05 deg of elevation over the whole sweep (-90..90 deg):
+  // where the sensor has rings.
+  std::vector<int> per_elevation;
+  int Bin(const Eigen::Vector3d& point_in_lidar) const;
+  // The elevation (radians) of the sensor's next ring from `from` on,
+  // downward (`down`) or upward, within `max_span` radians: the first 0.05-deg
+  // bin with at least `min_returns` returns; NaN when none.
+  double NextRing(double from, bool down, double max_span, int min_returns = 50) const;
+};
+SweepByAzimuth IndexSweepByAzimuth(const std::vector<Eigen::Vector3d>& points, double min_range,
+                                   int bins = 720);
+
+// Where the mask goes on past the region's first (last) ring by more than the
+// region's ring gap there, the surface continues where the lidar did not see
+// it (the near road below the lowest ring that reaches it, hidden from the
+// lidar by the vehicle carrying it; a wall above the top ring): the coverage
+// then also ends at the mesh's lowest (highest) elevation, where its outline
+// already is (extended by half a gap, SPEC §3). Where the mask ends within a
+// gap, its edge is the surface's own and is kept. At least `min_pixels`
+// mask pixels must lie beyond the gap.
+//
+// `whole_points` (optional): all the points of the segment that `region` is
+// the part inside the image of. Where the segment goes on beyond the region's
+// lowest (highest) elevation, outside the image, the lidar saw the surface
+// there, the region's outline is its last ring inside the image plus half a
+// gap, and the mask between that and the image's edge has no lidar
+// counterpart: the coverage ends at the mesh there as well. With the whole
+// `sweep`, the same where the lidar's next ring beyond the segment's lowest
+// (highest) one hit something nearer than the segment's plane there (the
+// roof of the vehicle carrying it, an object in front), or, looking down at
+// the plane in range, returned nothing (its beam was blocked or filtered out
+// close to the sensor): the surface went on hidden from the lidar. Where that
+// ring hit farther, or nothing while looking up (the sky), the segment's edge
+// is the surface's own.
+void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask,
+                                const PixelRays& rays, const Rigid3d& cam_from_lidar,
+                                LidarCoverage* coverage, long long min_pixels = 200,
+                                const std::vector<Eigen::Vector3d>* whole_points = nullptr,
+                                const SweepByAzimuth* sweep = nullptr);
+
+// `mask` with each of its holes filled when at least `min_fraction` of the
+// hole lies in `footprint` (the region's projected lidar mesh) and the hole
+// is at most `max_hole_fraction` of the mask's area: a generic segmenter cuts
+// the markings out of a road, which the lidar's plane includes; holes the
+// lidar does not cover (an object standing on the surface, which hides it
+// from both sensors) and large ones (an occluder, which a pose still off
+// could make the footprint cover) stay.
+cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const cv::Mat1b& footprint,
+                             double min_fraction = 0.5, double max_hole_fraction = 0.01);
+
 // mask ∩ { pixels whose ray from the camera centre meets `plane` (lidar
 // frame) in front of the camera at a point X with coverage.Contains(X) }.
 // `removed` (optional) gets the number of mask pixels taken out.

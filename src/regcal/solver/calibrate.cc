@@ -20,6 +20,7 @@
 #include "regcal/fusion/region_overlap.h"
 #include "regcal/solver/normalization.h"
 #include "regcal/solver/perspective_cost.h"
+#include "regcal/solver/pose_prior_cost.h"
 #include "regcal/solver/sphere_cost.h"
 
 namespace regcal {
@@ -337,10 +338,31 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
     if (!(options.robust_relative_error > 0.0)) return nullptr;
     return new ceres::CauchyLoss(options.robust_relative_error * regions[i].weight);
   };
+  // The pose prior (SolveOptions::prior_*), for the parametrisation about r.
+  // One region residual has a standard deviation of about 1 / mean_weight
+  // (the weights are 1 / relative error, normalised to a mean of 1); the 16
+  // perspective moments of one region are correlated and weigh as about 4
+  // independent residuals (see the covariance below), so the prior's
+  // residuals are scaled by sqrt(16 / 4) = 2 there, by 1 for the whitened
+  // sphere residuals.
+  const bool with_prior = options.prior_rotation_deg > 0.0 && options.prior_translation_m > 0.0;
+  auto add_prior = [&](ceres::Problem* p, const Eigen::Matrix3d& r, double* w, double* t) {
+    if (!with_prior) return;
+    const double unit = (sphere ? 1.0 : 2.0) / mean_weight;
+    const Eigen::AngleAxisd to_prior(options.prior_cam_from_lidar.RotationMatrix() * r.transpose());
+    const Eigen::Vector3d omega_prior = to_prior.angle() * to_prior.axis();
+    const Eigen::Vector3d centre_prior = n3.Apply(options.prior_cam_from_lidar.TargetOriginInSource());
+    p->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PosePriorCost, 6, 3, 3>(new PosePriorCost(
+            r, omega_prior, centre_prior, unit / DegToRad(options.prior_rotation_deg),
+            unit / (n3.scale * options.prior_translation_m))),
+        nullptr, w, t);
+  };
   {
     const std::vector<ceres::CostFunction*> costs = build_costs(r0);
     for (size_t i = 0; i < costs.size(); ++i)
       problem.AddResidualBlock(costs[i], region_loss(i), omega, t_prime);
+    add_prior(&problem, r0, omega, t_prime);
   }
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
@@ -370,6 +392,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
       const std::vector<ceres::CostFunction*> costs = build_costs(r0, false);
       for (size_t i = 0; i < costs.size(); ++i)
         coarse.AddResidualBlock(costs[i], region_loss(i), omega, t_prime);
+      add_prior(&coarse, r0, omega, t_prime);
     }
     ceres::Solver::Summary coarse_summary;
     ceres::Solve(solver_options, &coarse, &coarse_summary);
@@ -404,6 +427,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
     const std::vector<ceres::CostFunction*> costs = build_costs(r_final);
     for (size_t i = 0; i < costs.size(); ++i)
       local.AddResidualBlock(costs[i], region_loss(i), omega0, t_final);
+    add_prior(&local, r_final, omega0, t_final);
   }
   double cost = 0;
   std::vector<double> residuals;

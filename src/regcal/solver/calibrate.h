@@ -42,6 +42,14 @@ struct SolveOptions {
   // segments of real recordings disagree by a few percent of their area
   // whatever their size, so that a huge region must not outweigh the rest.
   double model_relative_error = 0.0;
+  // > 0: a Gaussian prior on the pose centred at `prior_cam_from_lidar`
+  // (maximum a posteriori, see pose_prior_cost.h): standard deviations of
+  // its rotation (degrees) and of its camera centre (metres, each axis). The
+  // reported covariance includes the prior, so that a direction the regions
+  // leave open shows the prior's standard deviation, not a made-up precision.
+  double prior_rotation_deg = 0.0;
+  double prior_translation_m = 0.0;
+  Rigid3d prior_cam_from_lidar;
 };
 
 // Throws regcal::Error for bad input (a region behind the camera, an empty

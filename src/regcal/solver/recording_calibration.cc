@@ -8,6 +8,8 @@
 #include <set>
 #include <tuple>
 
+#include <opencv2/imgproc.hpp>
+
 #include "regcal/core/error.h"
 #include "regcal/fusion/region_overlap.h"
 #include "regcal/region/common_visibility.h"
@@ -139,11 +141,84 @@ void CompleteSegmentBoundaries(const PointCloud& cloud, const ScanPattern& scan,
   }
 }
 
+// Region growing links neighbouring rings only; where a sensor's rings are
+// far apart (5 deg at the bottom of some 64-ring sensors: the near road is
+// seen by a few rings metres apart), the plane's outer rings are left out,
+// and its outline, and the mask clipped to it, stop short. Each plane segment
+// takes, ring after ring beyond its lowest and its highest, the points of the
+// sensor's next ring at the azimuths its edge ring covers (0.5-deg bins, +-1)
+// that no segment owns and that lie within `plane_distance` of its plane,
+// when they are at least 5 and a third of the edge ring's points there.
+void ExtendAcrossRingGaps(const PointCloud& cloud, double plane_distance,
+                          std::vector<CloudSegment>* segments) {
+  if (cloud.ring.size() != cloud.size() || cloud.size() == 0) return;
+  auto elevation = [](const Eigen::Vector3d& p) {
+    return std::atan2(p.z(), std::hypot(p.x(), p.y()));
+  };
+  constexpr int kBins = 720;
+  auto bin_of = [](const Eigen::Vector3d& p) {
+    const int b = static_cast<int>(std::floor((std::atan2(p.y(), p.x()) + kPi) / (2 * kPi) * kBins));
+    return std::max(0, std::min(kBins - 1, b));
+  };
+  // Rings ordered by mean elevation; points per ring.
+  std::map<int, std::pair<double, int>> ring_elevation;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.xyz[i].allFinite()) continue;
+    auto& [sum, count] = ring_elevation[cloud.ring[i]];
+    sum += elevation(cloud.xyz[i]);
+    ++count;
+  }
+  std::vector<std::pair<double, int>> order;  // (elevation, ring)
+  for (const auto& [ring, sc] : ring_elevation) order.emplace_back(sc.first / sc.second, ring);
+  std::sort(order.begin(), order.end());
+  std::map<int, int> rank;
+  for (size_t r = 0; r < order.size(); ++r) rank[order[r].second] = static_cast<int>(r);
+  std::vector<std::vector<int>> points_of_rank(order.size());
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.xyz[i].allFinite()) points_of_rank[rank[cloud.ring[i]]].push_back(static_cast<int>(i));
+  std::vector<char> owned(cloud.size(), 0);
+  for (const auto& seg : *segments)
+    if (seg.kind == "plane")
+      for (int i : seg.indices) owned[i] = 1;
+  for (auto& seg : *segments) {
+    if (seg.kind != "plane" || seg.indices.empty()) continue;
+    for (int direction : {-1, 1}) {
+      for (int step = 0; step < 3; ++step) {
+        int edge = direction < 0 ? static_cast<int>(order.size()) : -1;
+        for (int i : seg.indices)
+          edge = direction < 0 ? std::min(edge, rank[cloud.ring[i]]) : std::max(edge, rank[cloud.ring[i]]);
+        const int next = edge + direction;
+        if (next < 0 || next >= static_cast<int>(order.size())) break;
+        std::vector<int> edge_count(kBins, 0);
+        for (int i : seg.indices)
+          if (rank[cloud.ring[i]] == edge) ++edge_count[bin_of(cloud.xyz[i])];
+        std::vector<int> added;
+        std::vector<int> covered_count(kBins, 0);
+        for (int i : points_of_rank[next]) {
+          if (owned[i]) continue;
+          const int b = bin_of(cloud.xyz[i]);
+          if (!(edge_count[b] || edge_count[(b + 1) % kBins] || edge_count[(b + kBins - 1) % kBins]))
+            continue;
+          if (std::abs(seg.plane.SignedDistance(cloud.xyz[i])) > plane_distance) continue;
+          added.push_back(i);
+        }
+        int edge_points = 0;
+        for (int c : edge_count) edge_points += c;
+        if (static_cast<int>(added.size()) < std::max(5, edge_points / 3)) break;
+        for (int i : added) owned[i] = 1;
+        seg.indices.insert(seg.indices.end(), added.begin(), added.end());
+        std::sort(seg.indices.begin(), seg.indices.end());
+      }
+    }
+  }
+}
+
 struct FrameSegments {
   std::vector<CloudSegment> segments;
   std::vector<LidarRegion> regions;  // meshed, one per usable segment
   std::vector<int> segment_of_region;
   MeshingOptions meshing;
+  SweepByAzimuth sweep;
 };
 
 // The region pairs of every frame at `pose`: pairing, then clipping both
@@ -185,8 +260,12 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       const LidarRegion& whole = fs.regions[match.segment];
       const std::string& mask_name = frames[f].mask_names[match.mask];
       // Lidar side: the points that project into the image.
-      const Eigen::Vector2d offset(pairing.grid_scale * match.shift.x,
-                                   pairing.grid_scale * match.shift.y);
+      // (Pairs kept from an earlier round are clipped at `pose` itself: their
+      // shift was measured at the pose before.)
+      const Eigen::Vector2d offset =
+          fixed ? Eigen::Vector2d::Zero()
+                : Eigen::Vector2d(pairing.grid_scale * match.shift.x,
+                                  pairing.grid_scale * match.shift.y);
       const std::vector<int> seen_local =
           PointsSeenByCamera(whole.points, camera, pose, 0.5, offset);
       std::vector<Eigen::Vector3d> points;
@@ -207,10 +286,40 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       }
       // Image side: the mask where its ray meets the plane inside the lidar's
       // coverage of that surface.
-      long long removed = 0;
-      pair.mask = ClipMaskToCoverage(frames[f].masks[match.mask], rays, pose, pair.lidar.plane,
-                                     CoverageOfRegion(pair.lidar), &removed);
-      if (!clip_masks) pair.mask = frames[f].masks[match.mask].clone();
+      // The mask's holes that the lidar's plane covers (markings cut out of
+      // a road) belong to the surface.
+      cv::Mat1b footprint = ProjectedFootprint(camera, pose, pair.lidar, 1);
+      if (offset.norm() > 0.5) {
+        const cv::Matx23d shift(1, 0, offset.x(), 0, 1, offset.y());
+        cv::warpAffine(footprint, footprint, shift, footprint.size(), cv::INTER_NEAREST);
+      }
+      const cv::Mat1b mask =
+          FillHolesCoveredBy(frames[f].masks[match.mask], footprint, 0.5, 0.01);
+      // Before the third round only where the lidar could not look (its
+      // own or its vehicle's limits in elevation), from then on also its
+      // range (the ray-plane intersections need a near pose).
+      LidarCoverage coverage = CoverageOfRegion(pair.lidar);
+      LidarCoverage limits;
+      // While the pose is off, the mask is clipped where it lies shifted onto
+      // the segment's projection (the pairing's shift), then shifted back.
+      const bool shifted = offset.norm() > 0.5;
+      auto shift_mask = [&](const cv::Mat1b& m, double sign) {
+        cv::Mat1b out;
+        const cv::Matx23d a(1, 0, sign * offset.x(), 0, 1, sign * offset.y());
+        cv::warpAffine(m, out, a, m.size(), cv::INTER_NEAREST);
+        return out;
+      };
+      if (!clip_masks && !options.clip_lidar_limits_from_start) {
+        pair.mask = mask;
+      } else {
+        const cv::Mat1b aligned = shifted ? shift_mask(mask, -1.0) : mask;
+        LimitCoverageToRegionRings(pair.lidar, aligned, rays, pose,
+                                   clip_masks ? &coverage : &limits, 200, &whole.points,
+                                   &fs.sweep);
+        const cv::Mat1b clipped = ClipMaskToCoverage(aligned, rays, pose, pair.lidar.plane,
+                                                     clip_masks ? coverage : limits);
+        pair.mask = shifted ? shift_mask(clipped, 1.0) : clipped;
+      }
       const long long kept = cv::countNonZero(pair.mask);
       if (kept < options.min_clipped_mask_pixels) {
         out.rejected_masks.push_back(
@@ -280,8 +389,10 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     fs.segments = SegmentPlanes(frame.cloud, options.segmentation);
     const ScanPattern sweep = EstimateScanPattern(frame.cloud.xyz, frame.cloud.ring);
     fs.meshing = WithSensorElevationLimits(options.meshing, sweep);
+    fs.sweep = IndexSweepByAzimuth(frame.cloud.xyz, 0.3);
     CompleteSegmentBoundaries(frame.cloud, sweep, options.segmentation.max_plane_distance, 2.5, 2,
                               &fs.segments);
+    ExtendAcrossRingGaps(frame.cloud, options.segmentation.max_plane_distance, &fs.segments);
     for (size_t k = 0; k < fs.segments.size(); ++k) {
       const std::string name = SegmentName(fs.segments, k);
       // Segments nowhere near the image (a quarter of its size around it, at
@@ -320,6 +431,11 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
   solve.model_relative_error = std::max(solve.model_relative_error, options.model_relative_error);
   solve.compute_delta = false;
   solve.edge_on_deg = std::max(solve.edge_on_deg, options.edge_on_deg);
+  if (options.use_start_prior) {
+    solve.prior_cam_from_lidar = initial_cam_from_lidar;
+    solve.prior_rotation_deg = options.initial_error_deg;
+    solve.prior_translation_m = options.initial_translation_error_m;
+  }
   const double pixels_per_degree = PixelsPerDegree(camera);
   double radius = std::max(options.pairing.search_radius_px,
                            pixels_per_degree * options.initial_error_deg);
@@ -328,6 +444,7 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
   std::set<std::tuple<int, std::string, std::string>> previous_keys;
   CalibrationReport report;
   bool solved = false;
+  int pre_alignments = 0;
   for (int round = 0; round < std::max(1, options.max_rounds); ++round) {
     PairingOptions pairing = options.pairing;
     pairing.search_radius_px = radius;
@@ -369,6 +486,31 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
                           " pose; the pose needs at least " + std::to_string(options.min_pairs) +
                           " pairs on planes of different orientations: add frames, masks of "
                           "walls, signs or vehicle backs, or start closer";
+        // Too few pairs while the start is still far off (a roll misplaces
+        // the masks by different shifts across the image, which the pairing
+        // cannot undo): the pairs found, often the road alone, still fix the
+        // rotation with the camera centre held at the start. Align the
+        // rotation with them and pair again (at most twice).
+        if (!solved && options.use_start_prior && pre_alignments < 2 && !pairs.pairs.empty()) {
+          ++pre_alignments;
+          SolveOptions align = solve;
+          align.robust_relative_error *= 16.0;
+          align.prior_translation_m *= 0.05;
+          align.allow_degenerate = true;
+          try {
+            const CalibrationReport aligned = Calibrate(camera, pairs.frames, pose, align);
+            if (RotationDeg(aligned.cam_from_lidar, initial_cam_from_lidar) <=
+                1.5 * options.initial_error_deg) {
+              pose = aligned.cam_from_lidar;
+              out.report.warnings.push_back(
+                  "round " + std::to_string(round + 1) + ": " + std::to_string(normals.size()) +
+                  " pair(s) only; the rotation was aligned with them (camera centre held at the "
+                  "start) and the masks paired again");
+              continue;
+            }
+          } catch (const Error&) {
+          }
+        }
         if (!solved) throw SolveError(msg);
         out.report.warnings.push_back(msg);
         break;
@@ -381,6 +523,12 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
       // flatten the cost) and narrows to its value by the third round.
       SolveOptions round_solve = solve;
       round_solve.robust_relative_error *= std::pow(4.0, std::max(0, 2 - round));
+      // Rotation first: a start a few degrees off misplaces every region by
+      // far more than its position error does, and freeing the translation
+      // while the pairs are still rough lets it absorb the rotation error
+      // along weak directions; the first round holds the camera centre near
+      // the start (prior of a tenth of its standard deviation).
+      if (round == 0 && options.use_start_prior) round_solve.prior_translation_m *= 0.1;
       attempt = Calibrate(camera, pairs.frames, pose, round_solve);
     } catch (const Error& e) {
       if (!solved) {

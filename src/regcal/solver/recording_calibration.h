@@ -43,6 +43,14 @@ struct RecordingOptions {
   // this far (as an image shift) from each projected segment; later rounds
   // search half as far each time, down to pairing.search_radius_px.
   double initial_error_deg = 6.0;
+  // How far (metres) the start's camera centre may be off. With
+  // `use_start_prior`, the start is a Gaussian prior of standard deviations
+  // initial_error_deg and initial_translation_error_m (SolveOptions::prior_*):
+  // directions the regions leave weak (a road's length, seen nearly edge-on)
+  // stay near the start instead of drifting with the noise, and show the
+  // prior's uncertainty in the report.
+  double initial_translation_error_m = 0.2;
+  bool use_start_prior = true;
   int max_rounds = 8;
   // A round that carries the camera centre farther than this from the start
   // (or the rotation beyond 1.5 initial_error_deg) is refused.
@@ -58,6 +66,9 @@ struct RecordingOptions {
   // relative error every pair has beyond its sampling (SolveOptions).
   double robust_relative_error = 0.05;
   double model_relative_error = 0.02;
+  // Clip the masks where the lidar could not look (LimitCoverageToRegionRings)
+  // from the first round on, not from the third.
+  bool clip_lidar_limits_from_start = true;
   // Pairs whose mask keeps fewer pixels after clipping are left out.
   long long min_clipped_mask_pixels = 300;
 };
