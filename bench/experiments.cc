@@ -267,23 +267,28 @@ void RecordingExperiment(const std::string& folder, int draws, double angle_deg,
   std::vector<double> rot, tra, ms;
   int good = 0, refused = 0;
   std::printf("| start | start error | rotation error (deg) | translation error (m) | "
-              "camera-frame translation error x, y, z (m) | pairs | time (ms) | note |\n"
-              "|---|---|---|---|---|---|---|---|\n");
+              "camera-frame translation error x, y, z (m) | pairs | rounds | time (ms) | note |\n"
+              "|---|---|---|---|---|---|---|---|---|\n");
   for (size_t s = 0; s < starts.size(); ++s) {
     const double start_rot = RotationErrorDeg(starts[s], reference);
     const double start_tra = TranslationError(starts[s], reference);
     Rigid3d answer = starts[s];
     std::string note;
-    int pairs = 0;
+    int pairs = 0, rounds = 0;
     double time_ms = 0;
     const auto t0 = std::chrono::steady_clock::now();
     try {
       const RecordingCalibration r = CalibrateRecording(camera, frames, starts[s], options);
       answer = r.report.cam_from_lidar;
       pairs = static_cast<int>(r.pairs.size());
+      rounds = r.rounds;
       if (r.kept_initial) note = "start kept (delta)";
       for (const auto& w : r.report.warnings)
         if (note.empty()) note = w.substr(0, 60);
+      if (per_draw)
+        std::fprintf(stderr, "  ms: segments %.0f pairing %.0f solving %.0f total %.0f\n",
+                     r.stage_ms.segments, r.stage_ms.pairing, r.stage_ms.solving,
+                     r.report.solver.time_ms);
       if (per_draw) {
         for (const auto& p : r.pairs) std::fprintf(stderr, "  %s~%s", p.mask.c_str(), p.segment.c_str());
         std::fprintf(stderr, "\n");
@@ -302,9 +307,9 @@ void RecordingExperiment(const std::string& folder, int draws, double angle_deg,
     rot.push_back(er);
     tra.push_back(et);
     ms.push_back(time_ms);
-    std::printf("| %s | %.2f deg, %.3f m | %.3f | %.3f | %+.3f, %+.3f, %+.3f | %d | %.0f | %s |\n",
+    std::printf("| %s | %.2f deg, %.3f m | %.3f | %.3f | %+.3f, %+.3f, %+.3f | %d | %d | %.0f | %s |\n",
                 s == 0 ? "3 deg per axis" : ("draw " + std::to_string(s)).c_str(), start_rot,
-                start_tra, er, et, dc.x(), dc.y(), dc.z(), pairs, time_ms, note.c_str());
+                start_tra, er, et, dc.x(), dc.y(), dc.z(), pairs, rounds, time_ms, note.c_str());
     std::fflush(stdout);
   }
   std::vector<double> draw_rot(rot.begin() + 1, rot.end()), draw_tra(tra.begin() + 1, tra.end());

@@ -17,6 +17,7 @@
 #include "regcal/region/cloud_segments.h"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -773,6 +774,75 @@ class ReflectivitySplitter {
 };
 
 }  // namespace
+
+void ExtendPlanesAcrossRingGaps(const PointCloud& cloud, double plane_distance,
+                          std::vector<CloudSegment>* segments) {
+  if (cloud.ring.size() != cloud.size() || cloud.size() == 0) return;
+  auto elevation = [](const Eigen::Vector3d& p) {
+    return std::atan2(p.z(), std::hypot(p.x(), p.y()));
+  };
+  constexpr int kBins = 720;
+  auto bin_of = [](const Eigen::Vector3d& p) {
+    const int b = static_cast<int>(std::floor((std::atan2(p.y(), p.x()) + kPi) / (2 * kPi) * kBins));
+    return std::max(0, std::min(kBins - 1, b));
+  };
+  // Rings ordered by mean elevation; points per ring.
+  std::map<int, std::pair<double, int>> ring_elevation;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.xyz[i].allFinite()) continue;
+    auto& [sum, count] = ring_elevation[cloud.ring[i]];
+    sum += elevation(cloud.xyz[i]);
+    ++count;
+  }
+  std::vector<std::pair<double, int>> order;  // (elevation, ring)
+  for (const auto& [ring, sc] : ring_elevation) order.emplace_back(sc.first / sc.second, ring);
+  std::sort(order.begin(), order.end());
+  std::map<int, int> rank;
+  for (size_t r = 0; r < order.size(); ++r) rank[order[r].second] = static_cast<int>(r);
+  std::vector<std::vector<int>> points_of_rank(order.size());
+  std::vector<int> point_rank(cloud.size(), -1);
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.xyz[i].allFinite()) {
+      point_rank[i] = rank[cloud.ring[i]];
+      points_of_rank[point_rank[i]].push_back(static_cast<int>(i));
+    }
+  std::vector<char> owned(cloud.size(), 0);
+  for (const auto& seg : *segments)
+    if (seg.kind == "plane")
+      for (int i : seg.indices) owned[i] = 1;
+  for (auto& seg : *segments) {
+    if (seg.kind != "plane" || seg.indices.empty()) continue;
+    for (int direction : {-1, 1}) {
+      for (int step = 0; step < 3; ++step) {
+        int edge = direction < 0 ? static_cast<int>(order.size()) : -1;
+        for (int i : seg.indices)
+          edge = direction < 0 ? std::min(edge, point_rank[i]) : std::max(edge, point_rank[i]);
+        const int next = edge + direction;
+        if (next < 0 || next >= static_cast<int>(order.size())) break;
+        std::vector<int> edge_count(kBins, 0);
+        for (int i : seg.indices)
+          if (point_rank[i] == edge) ++edge_count[bin_of(cloud.xyz[i])];
+        std::vector<int> added;
+        std::vector<int> covered_count(kBins, 0);
+        for (int i : points_of_rank[next]) {
+          if (owned[i]) continue;
+          const int b = bin_of(cloud.xyz[i]);
+          if (!(edge_count[b] || edge_count[(b + 1) % kBins] || edge_count[(b + kBins - 1) % kBins]))
+            continue;
+          if (std::abs(seg.plane.SignedDistance(cloud.xyz[i])) > plane_distance) continue;
+          added.push_back(i);
+        }
+        int edge_points = 0;
+        for (int c : edge_count) edge_points += c;
+        if (static_cast<int>(added.size()) < std::max(5, edge_points / 3)) break;
+        for (int i : added) owned[i] = 1;
+        seg.indices.insert(seg.indices.end(), added.begin(), added.end());
+        std::sort(seg.indices.begin(), seg.indices.end());
+      }
+    }
+  }
+}
+
 
 std::vector<CloudSegment> SegmentPlanes(const PointCloud& cloud,
                                         const SegmentationOptions& options) {

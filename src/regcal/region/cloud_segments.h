@@ -96,4 +96,17 @@ struct CloudSegment {
 std::vector<CloudSegment> SegmentPlanes(const PointCloud& cloud,
                                         const SegmentationOptions& options = {});
 
+// Region growing (SegmentPlanes) links neighbouring rings only; where a
+// sensor's rings are far apart (5 deg at the bottom of some 64-ring sensors:
+// the near road is seen by a few rings metres apart), a plane's outer rings
+// are left out,
+// and its outline, and the mask clipped to it, stop short. Each plane segment
+// takes, ring after ring beyond its lowest and its highest, the points of the
+// sensor's next ring at the azimuths its edge ring covers (0.5-deg bins, +-1)
+// that no segment owns and that lie within `plane_distance` of its plane,
+// when they are at least 5 and a third of the edge ring's points there.
+// Needs the cloud's `ring` field (does nothing without it).
+void ExtendPlanesAcrossRingGaps(const PointCloud& cloud, double plane_distance,
+                                std::vector<CloudSegment>* segments);
+
 }  // namespace regcal

@@ -67,6 +67,18 @@ bool LidarCoverage::Contains(const Eigen::Vector3d& p) const {
   return e >= min_elevation && e <= max_elevation && p.norm() <= max_range;
 }
 
+CoverageTest::CoverageTest(const LidarCoverage& c) {
+  max_range2_ = c.max_range < 1e150 ? c.max_range * c.max_range
+                                    : std::numeric_limits<double>::infinity();
+  const double lo = std::max(-0.5 * kPi, std::min(0.5 * kPi, c.min_elevation));
+  const double hi = std::max(-0.5 * kPi, std::min(0.5 * kPi, c.max_elevation));
+  limited_ = lo > -0.5 * kPi || hi < 0.5 * kPi;
+  sin_min_ = std::sin(lo);
+  cos_min_ = std::cos(lo);
+  sin_max_ = std::sin(hi);
+  cos_max_ = std::cos(hi);
+}
+
 LidarCoverage CoverageOfRegion(const LidarRegion& region, double range_margin) {
   LidarCoverage c;
   // The vertices of the mesh's triangles (the gap filter has dropped the
@@ -230,12 +242,24 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
     if (hidden_beyond(false)) coverage->max_elevation = std::min(coverage->max_elevation, hi);
   }
   long long below = 0, above = 0;
+  LidarCoverage band;
+  band.min_elevation = lo - gap_low;
+  band.max_elevation = hi + gap_high;
+  const CoverageTest above_floor([&] {
+    LidarCoverage c;
+    c.min_elevation = band.min_elevation;
+    return c;
+  }());
+  const CoverageTest below_ceiling([&] {
+    LidarCoverage c;
+    c.max_elevation = band.max_elevation;
+    return c;
+  }());
   ForEachMaskPointOnPlane(mask, rays, cam_from_lidar, region.plane,
                           [&](int, int, const Eigen::Vector3d* point) {
                             if (!point) return;
-                            const double e = Elevation(*point);
-                            if (e < lo - gap_low) ++below;
-                            if (e > hi + gap_high) ++above;
+                            if (!above_floor(*point)) ++below;
+                            if (!below_ceiling(*point)) ++above;
                           });
   if (below >= min_pixels) coverage->min_elevation = std::max(coverage->min_elevation, lo);
   if (above >= min_pixels) coverage->max_elevation = std::min(coverage->max_elevation, hi);
@@ -318,9 +342,10 @@ cv::Mat1b ClipMaskToCoverage(const cv::Mat1b& mask, const PixelRays& rays,
     if (removed) *removed = cv::countNonZero(mask);
     return clipped;
   }
+  const CoverageTest contains(coverage);
   ForEachMaskPointOnPlane(mask, rays, cam_from_lidar, plane,
                           [&](int x, int y, const Eigen::Vector3d* point) {
-                            if (point && coverage.Contains(*point)) {
+                            if (point && contains(*point)) {
                               clipped(y, x) = 255;
                             } else {
                               ++taken;

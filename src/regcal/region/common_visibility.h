@@ -7,6 +7,7 @@
 // the clipping as the pose improves.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include <Eigen/Core>
@@ -47,6 +48,25 @@ struct LidarCoverage {
   double min_elevation = -1e300, max_elevation = 1e300;
   double max_range = 1e300;
   bool Contains(const Eigen::Vector3d& point_in_lidar) const;
+};
+
+// LidarCoverage::Contains for many points (per pixel): without atan2, as
+// e >= e0  <=>  z cos(e0) - h sin(e0) >= 0 for h = hypot(x, y) >= 0 and
+// e, e0 in [-90, 90] deg.
+class CoverageTest {
+ public:
+  explicit CoverageTest(const LidarCoverage& coverage);
+  bool operator()(const Eigen::Vector3d& p) const {
+    if (p.squaredNorm() > max_range2_) return false;
+    if (!limited_) return true;
+    const double h = std::hypot(p.x(), p.y());
+    return p.z() * cos_min_ - h * sin_min_ >= 0.0 && h * sin_max_ - p.z() * cos_max_ >= 0.0;
+  }
+
+ private:
+  double max_range2_;
+  bool limited_;
+  double sin_min_, cos_min_, sin_max_, cos_max_;
 };
 
 // The coverage of a scanned region: the sensor's first (last) ring when the

@@ -54,6 +54,7 @@ cv::Mat1b ClipSmallMask(const cv::Mat1b& small, int scale, const PixelRays& rays
   const Eigen::Vector3d n_in_cam = cam_from_lidar.RotationMatrix() * plane.normal;
   const double numerator = plane.offset - plane.normal.dot(o);
   const cv::Rect box = cv::boundingRect(small);
+  const CoverageTest contains(coverage);
   for (int y = box.y; y < box.y + box.height; ++y)
     for (int x = box.x; x < box.x + box.width; ++x) {
       if (small(y, x) == 0) continue;
@@ -65,7 +66,7 @@ cv::Mat1b ClipSmallMask(const cv::Mat1b& small, int scale, const PixelRays& rays
       if (std::abs(den) < 1e-12) continue;
       const double lambda = numerator / den;
       if (!(lambda > 0.0) || !std::isfinite(lambda)) continue;
-      if (coverage.Contains(o + lambda * (lidar_from_cam_rotation * d))) out(y, x) = 255;
+      if (contains(o + lambda * (lidar_from_cam_rotation * d))) out(y, x) = 255;
     }
   return out;
 }
@@ -125,23 +126,27 @@ cv::Mat1b ProjectedFootprint(const Camera& camera, const Rigid3d& cam_from_lidar
   return grid;
 }
 
-PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
-                                    const Rigid3d& cam_from_lidar,
-                                    const std::vector<LidarRegion>& segments,
-                                    const std::vector<std::string>& mask_names,
-                                    const std::vector<cv::Mat1b>& masks,
-                                    const PairingOptions& options) {
-  PairingResult result;
+PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::string>& mask_names,
+                                 const std::vector<cv::Mat1b>& masks,
+                                 const PairingOptions& options) {
+  PairingMasks prepared;
   const int s = std::max(1, options.grid_scale);
   const cv::Size grid_size((camera.width + s - 1) / s, (camera.height + s - 1) / s);
-
   // Masks on the grid.
   const size_t num_masks = masks.size();
-  std::vector<cv::Mat1b> small(num_masks);
-  std::vector<bool> mask_usable(num_masks, false);
-  std::vector<long long> mask_pixels(num_masks, 0);
-  std::vector<cv::Rect> mask_box(num_masks);
-  std::vector<double> mask_thickness(num_masks, 0.0);  // full-resolution pixels
+  prepared.grid_scale = s;
+  for (size_t m = 0; m < num_masks; ++m)
+    prepared.names.push_back(m < mask_names.size() ? mask_names[m] : std::to_string(m));
+  prepared.small.resize(num_masks);
+  prepared.usable.assign(num_masks, false);
+  prepared.pixels.assign(num_masks, 0);
+  prepared.box.resize(num_masks);
+  prepared.thickness.assign(num_masks, 0.0);
+  std::vector<cv::Mat1b>& small = prepared.small;
+  std::vector<bool>& mask_usable = prepared.usable;
+  std::vector<long long>& mask_pixels = prepared.pixels;
+  std::vector<cv::Rect>& mask_box = prepared.box;
+  std::vector<double>& mask_thickness = prepared.thickness;
   for (size_t m = 0; m < num_masks; ++m) {
     const std::string& name = m < mask_names.size() ? mask_names[m] : std::to_string(m);
     if (masks[m].cols != camera.width || masks[m].rows != camera.height) {
@@ -152,34 +157,86 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     }
     mask_pixels[m] = cv::countNonZero(masks[m]);
     if (mask_pixels[m] < options.min_mask_pixels) {
-      result.rejected_masks.push_back(
+      prepared.rejected.push_back(
           {static_cast<int>(m), "too small (" + std::to_string(mask_pixels[m]) + " pixels, below " +
                                     std::to_string(options.min_mask_pixels) + ")"});
       continue;
     }
     // Thickness 2 A / P: a line, a pole or a curb is all boundary, and
     // neither its overlap on the grid nor its moments can be trusted.
+    // (Both on the mask's bounding box, one pixel wider where the image
+    // allows: the same contours and grid cells as on the whole image.)
+    const cv::Rect image_rect(0, 0, camera.width, camera.height);
+    const cv::Rect box = cv::boundingRect(masks[m]);
     {
       std::vector<std::vector<cv::Point>> contours;
-      cv::findContours(masks[m].clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+      const cv::Rect padded =
+          cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & image_rect;
+      cv::findContours(masks[m](padded).clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
       double perimeter = 0.0;
       for (const auto& c : contours) perimeter += cv::arcLength(c, true);
       const double thickness = perimeter > 0 ? 2.0 * mask_pixels[m] / perimeter : 0.0;
       mask_thickness[m] = thickness;
       if (thickness < options.min_thickness_px) {
-        result.rejected_masks.push_back(
+        prepared.rejected.push_back(
             {static_cast<int>(m), "too thin (" + Fixed(thickness, 1) + " px across on average, "
                                   "below " + Fixed(options.min_thickness_px, 0) +
                                   "): its outline would decide everything"});
         continue;
       }
     }
-    cv::Mat resized;
-    cv::resize(masks[m], resized, grid_size, 0, 0, cv::INTER_AREA);
-    small[m] = resized > 127;
+    if (camera.width % s == 0 && camera.height % s == 0) {
+      // INTER_AREA by a whole factor averages s x s blocks: the blocks of
+      // the box (widened to whole blocks) are those of the whole image.
+      const int x0 = box.x / s * s, y0 = box.y / s * s;
+      const int x1 = std::min(camera.width, (box.x + box.width + s - 1) / s * s);
+      const int y1 = std::min(camera.height, (box.y + box.height + s - 1) / s * s);
+      cv::Mat resized;
+      cv::resize(masks[m](cv::Rect(x0, y0, x1 - x0, y1 - y0)), resized,
+                 cv::Size((x1 - x0) / s, (y1 - y0) / s), 0, 0, cv::INTER_AREA);
+      small[m] = cv::Mat1b::zeros(grid_size);
+      small[m](cv::Rect(x0 / s, y0 / s, resized.cols, resized.rows)).setTo(255, resized > 127);
+    } else {
+      cv::Mat resized;
+      cv::resize(masks[m], resized, grid_size, 0, 0, cv::INTER_AREA);
+      small[m] = resized > 127;
+    }
     mask_box[m] = cv::boundingRect(small[m]);
     mask_usable[m] = true;
   }
+  return prepared;
+}
+
+PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
+                                    const Rigid3d& cam_from_lidar,
+                                    const std::vector<LidarRegion>& segments,
+                                    const std::vector<std::string>& mask_names,
+                                    const std::vector<cv::Mat1b>& masks,
+                                    const PairingOptions& options) {
+  return PairSegmentsWithMasks(camera, rays, cam_from_lidar, segments,
+                               PreparePairingMasks(camera, mask_names, masks, options), options);
+}
+
+PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
+                                    const Rigid3d& cam_from_lidar,
+                                    const std::vector<LidarRegion>& segments,
+                                    const PairingMasks& prepared,
+                                    const PairingOptions& options) {
+  PairingResult result;
+  const int s = std::max(1, options.grid_scale);
+  const cv::Size grid_size((camera.width + s - 1) / s, (camera.height + s - 1) / s);
+
+  if (prepared.grid_scale != s) {
+    throw Error("PairSegmentsWithMasks: masks prepared on another grid (" +
+                std::to_string(prepared.grid_scale) + " vs " + std::to_string(s) + ")");
+  }
+  result.rejected_masks = prepared.rejected;
+  const size_t num_masks = prepared.small.size();
+  const std::vector<cv::Mat1b>& small = prepared.small;
+  const std::vector<bool>& mask_usable = prepared.usable;
+  const std::vector<cv::Rect>& mask_box = prepared.box;
+  const std::vector<double>& mask_thickness = prepared.thickness;
+  const std::vector<std::string>& mask_names = prepared.names;
 
   // Segments: footprints at the current pose.
   const size_t num_segments = segments.size();

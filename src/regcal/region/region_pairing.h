@@ -69,8 +69,31 @@ struct PairingResult {
   std::vector<PairingRejection> rejected_segments;
 };
 
+// The masks of one frame as the pairing scores them (on its grid, with their
+// size and thickness, those too small or too thin set apart with the reason):
+// they do not depend on the pose, so rounds of pairing prepare them once.
+// Throws regcal::Error when a mask is not of the camera's size.
+struct PairingMasks {
+  int grid_scale = 0;
+  std::vector<std::string> names;
+  std::vector<cv::Mat1b> small;
+  std::vector<bool> usable;
+  std::vector<long long> pixels;     // full resolution
+  std::vector<cv::Rect> box;         // on the grid
+  std::vector<double> thickness;     // 2 area / perimeter, full-resolution pixels
+  std::vector<PairingRejection> rejected;
+};
+PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::string>& mask_names,
+                                 const std::vector<cv::Mat1b>& masks,
+                                 const PairingOptions& options);
+
 // segments: meshed lidar regions (whole, in the lidar frame); masks: 0/255 of
-// the camera's size. Throws regcal::Error when a mask has another size.
+// the camera's size, or prepared (same options.grid_scale). Throws
+// regcal::Error when a mask has another size.
+PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
+                                    const Rigid3d& cam_from_lidar,
+                                    const std::vector<LidarRegion>& segments,
+                                    const PairingMasks& masks, const PairingOptions& options);
 PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
                                     const Rigid3d& cam_from_lidar,
                                     const std::vector<LidarRegion>& segments,

@@ -60,8 +60,8 @@ struct RecordingOptions {
   double min_normal_spread_deg = 10.0;
   // The rounds stop when the pose moves less than this between two rounds
   // and the pairs stay the same.
-  double converged_rotation_deg = 0.005;
-  double converged_translation_m = 0.001;
+  double converged_rotation_deg = 0.02;
+  double converged_translation_m = 0.005;
   // Cauchy scale of the per-region loss (relative moment error), and the
   // relative error every pair has beyond its sampling (SolveOptions).
   double robust_relative_error = 0.05;
@@ -102,6 +102,12 @@ struct RecordingCalibration {
   double delta_initial_percent = 0.0;
   double delta_final_percent = 0.0;
   bool kept_initial = false;
+  // Where the time went (milliseconds): segmentation and meshing (with the
+  // masks' preparation), the rounds' pairing and clipping, their solves; the
+  // rest of report.solver.time_ms is the final clipping and overlap.
+  struct {
+    double segments = 0, pairing = 0, solving = 0;
+  } stage_ms;
 };
 
 // Throws regcal::Error for unusable input (a cloud without planar segments,
