@@ -423,5 +423,54 @@ TEST(CloudSegments, RealSweepHasTheRoadAndManyPlanes) {
   }
 }
 
+
+TEST(CloudSegments, PlanesTakeTheSensorsSparseRingsBeyondTheirEdge) {
+  // The road (z = -2 m) seen by dense rings at -8..-10 deg and by two sparse
+  // ones at -18 and -25 deg, as the bottom of a 64-ring sensor; a box stands
+  // on it at azimuths 20..30 deg, where the -18 deg ring hits the box. The
+  // plane segment from the dense rings takes the sparse rings' road points
+  // at the azimuths its edge ring covers (beside the box: the -25 deg ring
+  // under the box is not reached, its edge ring there being the box), not
+  // the box's, and nothing from a ring above.
+  PointCloud cloud;
+  const std::vector<double> rings = {-25.0, -18.0, -10.0, -9.5, -9.0, -8.5, -8.0, 5.0};
+  CloudSegment road;
+  std::vector<int> sparse_on_road, on_box, above;
+  for (size_t r = 0; r < rings.size(); ++r)
+    for (double a = -30.0; a <= 30.0 + 1e-9; a += 0.2) {
+      const double e = DegToRad(rings[r]), az = DegToRad(a);
+      const Eigen::Vector3d d(std::cos(e) * std::cos(az), std::cos(e) * std::sin(az), std::sin(e));
+      double range = d.z() < 0 ? -2.0 / d.z() : 20.0;
+      const bool box = rings[r] == -18.0 && a >= 20.0;
+      if (box) range *= 0.6;
+      const int index = static_cast<int>(cloud.xyz.size());
+      cloud.xyz.push_back(range * d);
+      cloud.ring.push_back(static_cast<int>(r));
+      if (rings[r] >= -10.0 && rings[r] < 0.0) road.indices.push_back(index);
+      else if (box) on_box.push_back(index);
+      else if (rings[r] < -10.0 && a < 19.5) sparse_on_road.push_back(index);
+      else if (rings[r] > 0.0) above.push_back(index);
+    }
+  road.plane.normal = Eigen::Vector3d::UnitZ();
+  road.plane.offset = -2.0;
+  std::vector<CloudSegment> segments = {road};
+  ExtendPlanesAcrossRingGaps(cloud, 0.08, &segments);
+  const std::set<int> taken(segments[0].indices.begin(), segments[0].indices.end());
+  int sparse_taken = 0, box_taken = 0, above_taken = 0;
+  for (int i : sparse_on_road) sparse_taken += taken.count(i);
+  for (int i : on_box) box_taken += taken.count(i);
+  for (int i : above) above_taken += taken.count(i);
+  EXPECT_EQ(sparse_taken, static_cast<int>(sparse_on_road.size()));
+  EXPECT_EQ(box_taken, 0);
+  EXPECT_EQ(above_taken, 0);
+  EXPECT_LE(taken.size(), road.indices.size() + sparse_on_road.size() + 60);
+  // Without rings nothing changes.
+  PointCloud no_rings = cloud;
+  no_rings.ring.clear();
+  std::vector<CloudSegment> unchanged = {road};
+  ExtendPlanesAcrossRingGaps(no_rings, 0.08, &unchanged);
+  EXPECT_EQ(unchanged[0].indices.size(), road.indices.size());
+}
+
 }  // namespace
 }  // namespace regcal

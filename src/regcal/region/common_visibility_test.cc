@@ -2,6 +2,7 @@
 #include "regcal/region/common_visibility.h"
 
 #include <cmath>
+#include <random>
 
 #include <opencv2/core.hpp>
 
@@ -181,6 +182,160 @@ TEST(CommonVisibility, PointsOutsideTheImageOrBehindTheCameraAreNotSeen) {
   };
   const std::vector<int> seen = PointsSeenByCamera(points, camera, cam_from_lidar);
   EXPECT_EQ(seen, (std::vector<int>{0, 3}));
+}
+
+
+// A wall x = 10 m scanned by rings at elevations `rings_deg`, azimuths
+// -10..10 deg every 0.5 deg, as a lidar region with its rings.
+LidarRegion ScannedWall(const std::vector<double>& rings_deg) {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> rings;
+  for (size_t r = 0; r < rings_deg.size(); ++r)
+    for (double a = -10.0; a <= 10.0 + 1e-9; a += 0.5) {
+      const double e = DegToRad(rings_deg[r]), az = DegToRad(a);
+      const Eigen::Vector3d d(std::cos(e) * std::cos(az), std::cos(e) * std::sin(az), std::sin(e));
+      points.push_back(d * (10.0 / d.x()));
+      rings.push_back(static_cast<int>(r));
+    }
+  MeshingOptions meshing;
+  return MeshFromPoints("wall", points, rings, meshing);
+}
+
+// The sweep: the wall's rings, and one ring at `next_deg` whose returns, at
+// the wall's azimuths, lie at `next_range` metres.
+SweepByAzimuth SweepWithNextRing(const LidarRegion& wall, double next_deg, double next_range) {
+  std::vector<Eigen::Vector3d> points = wall.points;
+  for (double a = -10.0; a <= 10.0 + 1e-9; a += 0.5) {
+    const double e = DegToRad(next_deg), az = DegToRad(a);
+    points.push_back(next_range *
+                     Eigen::Vector3d(std::cos(e) * std::cos(az), std::cos(e) * std::sin(az), std::sin(e)));
+  }
+  // Other azimuths: the same ring elsewhere, so that the sensor has it.
+  for (double a = 100.0; a <= 200.0; a += 0.5) {
+    const double e = DegToRad(next_deg), az = DegToRad(a);
+    points.push_back(30.0 * Eigen::Vector3d(std::cos(e) * std::cos(az), std::cos(e) * std::sin(az),
+                                            std::sin(e)));
+  }
+  return IndexSweepByAzimuth(points, 0.3);
+}
+
+TEST(CommonVisibility, CoverageEndsWhereTheNextRingWasBlocked) {
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const PixelRays rays(camera);
+  const cv::Mat1b no_mask = cv::Mat1b::zeros(camera.height, camera.width);
+  const LidarRegion wall = ScannedWall({-2.0, -1.0, 0.0, 1.0, 2.0});
+  double lo = 1e300, hi = -1e300;
+  for (const auto& v : wall.mesh.vertices) {
+    const double e = std::atan2(v.z(), std::hypot(v.x(), v.y()));
+    lo = std::min(lo, e);
+    hi = std::max(hi, e);
+  }
+  // The ring below the wall's lowest hits something 5 m away, in front of
+  // the wall (10 m): the wall went on hidden, so the coverage ends at the
+  // mesh's lowest elevation; nothing was seen above the top ring (+4 deg,
+  // looking up at the sky), so its top is the wall's own edge.
+  {
+    const SweepByAzimuth sweep = SweepWithNextRing(wall, -5.0, 5.0);
+    LidarCoverage coverage;
+    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200,
+                               nullptr, &sweep);
+    EXPECT_NEAR(coverage.min_elevation, lo, 1e-12);
+    EXPECT_GT(coverage.max_elevation, 1.0);
+  }
+  // The ring below hits 30 m away, behind the wall's plane: the wall ended
+  // there, the lidar saw past it; no limit.
+  {
+    const SweepByAzimuth sweep = SweepWithNextRing(wall, -5.0, 30.0);
+    LidarCoverage coverage;
+    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200,
+                               nullptr, &sweep);
+    EXPECT_LT(coverage.min_elevation, -1.0);
+  }
+  // The ring above (+5 deg, looking up) hits something 5 m away: hidden.
+  {
+    const SweepByAzimuth sweep = SweepWithNextRing(wall, 5.0, 5.0);
+    LidarCoverage coverage;
+    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200,
+                               nullptr, &sweep);
+    EXPECT_NEAR(coverage.max_elevation, hi, 1e-12);
+    EXPECT_LT(coverage.min_elevation, -1.0);
+  }
+}
+
+TEST(CommonVisibility, CoverageEndsAtTheImageWhereTheSegmentGoesOn) {
+  // The part of a wall inside the image (rings -2..2 deg) of a segment that
+  // goes on to -4 deg outside it: the mask below the part's mesh has no lidar
+  // counterpart in the pair, so the coverage ends at the mesh.
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const PixelRays rays(camera);
+  const LidarRegion part = ScannedWall({-2.0, -1.0, 0.0, 1.0, 2.0});
+  const LidarRegion whole = ScannedWall({-4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0});
+  LidarCoverage coverage;
+  LimitCoverageToRegionRings(part, cv::Mat1b::zeros(camera.height, camera.width), rays,
+                             CamFromLidarAtOrigin(), &coverage, 200, &whole.points, nullptr);
+  EXPECT_GT(coverage.min_elevation, DegToRad(-2.6));
+  EXPECT_LT(coverage.min_elevation, DegToRad(-2.0));
+  EXPECT_GT(coverage.max_elevation, 1.0);  // the top is the segment's own
+}
+
+TEST(CommonVisibility, MaskGoingOnPastTheLastRingIsClippedThere) {
+  // The camera sees the wall from -8 deg; the lidar's lowest ring on it is
+  // at -2 deg (rings 1 deg apart): more than a gap of mask below the mesh.
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const PixelRays rays(camera);
+  const Rigid3d cam_from_lidar = CamFromLidarAtOrigin();
+  const LidarRegion scanned = ScannedWall({-2.0, -1.0, 0.0, 1.0, 2.0});
+  const LidarRegion seen_by_camera = Wall(10.0, 10.0, -8.0, 2.5);
+  const cv::Mat1b mask =
+      RenderRegionMask(camera, cam_from_lidar, seen_by_camera.mesh, seen_by_camera.plane);
+  LidarCoverage coverage;
+  LimitCoverageToRegionRings(scanned, mask, rays, cam_from_lidar, &coverage);
+  EXPECT_GT(coverage.min_elevation, DegToRad(-2.6));
+  EXPECT_LT(coverage.min_elevation, DegToRad(-2.0));
+  // Within one gap (the mask ends at +2.5 deg, half a gap above the top
+  // ring): the wall's own edge, not clipped.
+  EXPECT_GT(coverage.max_elevation, 1.0);
+}
+
+TEST(CommonVisibility, HolesTheLidarCoversAreFilled) {
+  // A road mask with three holes: a marking the lidar's plane covers (small,
+  // filled), a car the lidar does not cover (stays), and a large covered
+  // hole, more than 1 % of the mask (an occluder the footprint may cover
+  // while the pose is off; stays).
+  cv::Mat1b mask(400, 600, uchar(0));
+  mask(cv::Rect(50, 50, 500, 300)).setTo(255);
+  mask(cv::Rect(100, 100, 10, 40)).setTo(0);   // marking
+  mask(cv::Rect(300, 100, 20, 20)).setTo(0);   // car
+  mask(cv::Rect(400, 200, 60, 60)).setTo(0);   // large
+  cv::Mat1b footprint(400, 600, uchar(0));
+  footprint(cv::Rect(60, 60, 480, 280)).setTo(255);
+  footprint(cv::Rect(295, 95, 30, 30)).setTo(0);  // the lidar saw no road under the car
+  const cv::Mat1b filled = FillHolesCoveredBy(mask, footprint);
+  EXPECT_EQ(filled(120, 105), 255);
+  EXPECT_EQ(filled(110, 310), 0);
+  EXPECT_EQ(filled(230, 430), 0);
+  EXPECT_EQ(cv::countNonZero(filled) - cv::countNonZero(mask), 10 * 40);
+  // With a larger allowance the large hole is filled too.
+  const cv::Mat1b all = FillHolesCoveredBy(mask, footprint, 0.5, 0.1);
+  EXPECT_EQ(all(230, 430), 255);
+  EXPECT_EQ(all(110, 310), 0);
+}
+
+TEST(CommonVisibility, CoverageTestAgreesWithContains) {
+  LidarCoverage c;
+  c.min_elevation = DegToRad(-12.0);
+  c.max_elevation = DegToRad(3.0);
+  c.max_range = 40.0;
+  const CoverageTest test(c);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-50.0, 50.0);
+  int disagreements = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Eigen::Vector3d p(u(rng), u(rng), 0.3 * u(rng));
+    if (test(p) != c.Contains(p)) ++disagreements;
+  }
+  EXPECT_EQ(disagreements, 0);
+  EXPECT_TRUE(CoverageTest(LidarCoverage{})(Eigen::Vector3d(1e6, 0, -1e6)));
 }
 
 TEST(RegionPairing, EachWallIsPairedWithItsOwnMaskFromAPoseOneDegreeOff) {

@@ -487,15 +487,26 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
     // predicted covariance (generalised least squares): they are then
     // independent, and m_eff is the number of unit-variance residuals,
     //   Sigma = (2 cost / (m_eff - 6)) (J^T J)^-1,  m_eff = sum of effective_count.
+    //
+    // With a prior, its 6 residuals (the last rows) are not measurements:
+    // they count neither in m nor in the cost that estimates the residual
+    // variance (their information is in J^T J, in the same units).
     constexpr double kEffectivePerRegion = 4.0;
-    const double m = crs.num_rows;
+    const int prior_rows = with_prior ? 6 : 0;
+    double data_cost = cost;
+    for (int k = 0; k < prior_rows && k < static_cast<int>(residuals.size()); ++k) {
+      const double r = residuals[residuals.size() - 1 - k];
+      data_cost -= 0.5 * r * r;
+    }
+    data_cost = std::max(0.0, data_cost);
+    const double m = crs.num_rows - prior_rows;
     double m_eff = std::max(7.0, kEffectivePerRegion * regions.size());
-    double sigma2 = (m / m_eff) * 2.0 * cost / (m_eff - 6.0);
+    double sigma2 = (m / m_eff) * 2.0 * data_cost / (m_eff - 6.0);
     if (sphere) {
       m_eff = 0;
       for (double count : whitened_count) m_eff += count;
       m_eff = std::max(7.0, m_eff);
-      sigma2 = 2.0 * cost / (m_eff - 6.0);
+      sigma2 = 2.0 * data_cost / (m_eff - 6.0);
     }
     cov_normalised *= sigma2;
   } else {

@@ -163,6 +163,70 @@ TEST(PerspectiveSolve, ReportsDeltaAndUncertainty) {
   EXPECT_LT(rot_err, 10 * rot_sigma + 1e-3);
 }
 
+// The pose prior (SolveOptions::prior_*): a wide one changes nothing; a
+// tight one holds the pose at its centre whatever the regions say; one on a
+// direction the regions leave open holds that direction and shows it in the
+// reported uncertainty.
+TEST(PerspectiveSolve, PosePriorWideChangesNothingTightHolds) {
+  SynthOptions o = ExactMeshScene("pinhole");
+  o.seed = 4;
+  o.mask_noise.flip_percent = 1.0;
+  const SynthScene scene = GenerateSynthScene(o);
+  const auto frames = FramesFromSynthScene(scene, {});
+  SolveOptions plain;
+  plain.compute_delta = false;
+  const CalibrationReport free = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, plain);
+
+  SolveOptions wide = plain;
+  wide.prior_cam_from_lidar = scene.initial_cam_from_lidar;
+  wide.prior_rotation_deg = 1000.0;
+  wide.prior_translation_m = 1000.0;
+  const CalibrationReport held_loosely =
+      Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, wide);
+  EXPECT_LT(RotationErrorDeg(held_loosely.cam_from_lidar, free.cam_from_lidar), 1e-3);
+  EXPECT_LT(TranslationError(held_loosely.cam_from_lidar, free.cam_from_lidar), 1e-4);
+
+  // The start is 5 deg / 0.3 m off; a prior of 1e-7 deg / 1e-8 m there wins
+  // (the exact meshes and nearly clean masks fix the pose to about 1e-4 deg
+  // themselves, so the prior must be far tighter to hold it).
+  SolveOptions tight = wide;
+  tight.prior_rotation_deg = 1e-7;
+  tight.prior_translation_m = 1e-8;
+  const CalibrationReport held =
+      Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, tight);
+  EXPECT_LT(RotationErrorDeg(held.cam_from_lidar, scene.initial_cam_from_lidar), 0.01);
+  EXPECT_LT((held.cam_from_lidar.TargetOriginInSource() -
+             scene.initial_cam_from_lidar.TargetOriginInSource()).norm(),
+            1e-3);
+  EXPECT_GT(RotationErrorDeg(free.cam_from_lidar, scene.initial_cam_from_lidar), 1.0);
+}
+
+TEST(PerspectiveSolve, PosePriorShowsInTheUncertainty) {
+  // The reported covariance includes the prior: a prior on the camera centre
+  // ten times tighter than what the regions give brings the reported
+  // standard deviation down to about the prior's; a wide one leaves it.
+  SynthOptions o = ExactMeshScene("pinhole");
+  o.seed = 4;
+  o.mask_noise.flip_percent = 1.0;
+  const SynthScene scene = GenerateSynthScene(o);
+  const auto frames = FramesFromSynthScene(scene, {});
+  SolveOptions plain;
+  plain.compute_delta = false;
+  const CalibrationReport free = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, plain);
+  const double sigma = free.std_translation_m.norm();
+  ASSERT_GT(sigma, 0.0);
+  SolveOptions prior = plain;
+  prior.prior_cam_from_lidar = free.cam_from_lidar;
+  prior.prior_rotation_deg = 1000.0;
+  prior.prior_translation_m = 1000.0;
+  const CalibrationReport wide = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, prior);
+  EXPECT_NEAR(wide.std_translation_m.norm(), sigma, 0.05 * sigma);
+  prior.prior_translation_m = 0.1 * sigma / std::sqrt(3.0);
+  const CalibrationReport tight = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, prior);
+  EXPECT_LT(tight.std_translation_m.norm(), 0.3 * sigma);
+  EXPECT_GT(tight.std_translation_m.norm(), 0.0);
+}
+
 // Honest uncertainty: over many scenes the per-axis |error| / sigma has a
 // median near 0.67 (that of a Gaussian). Seeds 101-124 (the factor for the
 // correlated residuals was chosen on seeds 1-30).

@@ -479,5 +479,42 @@ TEST_F(RecordingCli, CalibratesASceneAndRefusesBadInputClearly) {
   EXPECT_NE(r.err.find("not both"), std::string::npos) << r.err;
 }
 
+
+// Regression guard on the bundled real frame (issue 5): the producers' own
+// test, the reference rotated by 3 deg about each axis (5.15 deg in all),
+// calibrated from the CalibAnything files as they are. Measured 0.48 deg /
+// 0.07 m (docs/benchmarks.md); the bounds are looser, to catch regressions.
+TEST_F(RecordingCli, BundledRealFrameFromThreeDegreesPerAxis) {
+  const std::string data = std::string(REGCAL_TEST_DATA_DIR) + "/calibanything-ours1";
+  const std::string start =
+      std::string(REGCAL_TEST_DATA_DIR) + "/calibanything-ours1-start/initial_3deg_per_axis.json";
+  if (!fs::exists(data + "/calib.pcd")) GTEST_SKIP() << "bundled sample not present";
+  TempDir dir;
+  const std::string out = (dir.path() / "out").string();
+  const RunResult ok = Run({"calibrate", "--camera", data + "/calib.txt", "--cloud",
+                            data + "/calib.pcd", "--image", data + "/calib.jpg", "--masks",
+                            data + "/masks", "--initial", start, "-o", out});
+  ASSERT_TRUE(ok.exited && ok.exit_code == 0) << ok.err;
+  auto field = [](const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\": ");
+    return at == std::string::npos ? 1e9 : std::stod(json.substr(at + key.size() + 4));
+  };
+  const RunResult before =
+      Run({"eval", "--truth", data + "/calib.txt", "--calibration", start});
+  const RunResult after =
+      Run({"eval", "--truth", data + "/calib.txt", "--calibration", out + "/calibration.json"});
+  ASSERT_EQ(after.exit_code, 0) << after.err;
+  EXPECT_NEAR(field(before.out, "rotation_error_deg"), 5.15, 0.01);
+  EXPECT_LT(field(after.out, "rotation_error_deg"), 1.0) << after.out;
+  EXPECT_LT(field(after.out, "translation_error_m"), 0.15) << after.out;
+  // The road, the truck's rear and at least one more surface were used, and
+  // the overlap over them is not worse than at the start.
+  const std::string json = ReadFile(out + "/calibration.json");
+  EXPECT_NE(json.find("\"plane 0\""), std::string::npos) << "the road";
+  EXPECT_LE(field(json, "delta_percent"), field(json, "delta_percent_initial"));
+  for (const char* file : {"overlay.png", "regions.png", "segments.png", "report.html"})
+    EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
+}
+
 }  // namespace
 }  // namespace regcal
