@@ -81,7 +81,11 @@ int main(int argc, char** argv) {
                       "real-recording mode: folder of generic PNG masks (e.g. Segment Anything), "
                       "per frame");
   cal_cmd->add_option("--initial-error", recording.options.initial_error_deg,
-                      "real-recording mode: how far (deg) the start may be off")
+                      "real-recording mode: how far (deg) the start's rotation may be off")
+      ->capture_default_str();
+  cal_cmd->add_option("--initial-translation-error", recording.options.initial_translation_error_m,
+                      "real-recording mode: how far (m) the start's camera centre may be off "
+                      "(with --initial-error, the standard deviations of the start's prior)")
       ->capture_default_str();
   cal_cmd->add_option("--min-iou", recording.options.pairing.min_iou,
                       "real-recording mode: least overlap (IoU) of a mask and a projected "
