@@ -346,9 +346,10 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
   // residuals are scaled by sqrt(16 / 4) = 2 there, by 1 for the whitened
   // sphere residuals.
   const bool with_prior = options.prior_rotation_deg > 0.0 && options.prior_translation_m > 0.0;
+  const double prior_unit = (sphere ? 1.0 : 2.0) / mean_weight;
   auto add_prior = [&](ceres::Problem* p, const Eigen::Matrix3d& r, double* w, double* t) {
     if (!with_prior) return;
-    const double unit = (sphere ? 1.0 : 2.0) / mean_weight;
+    const double unit = prior_unit;
     const Eigen::AngleAxisd to_prior(options.prior_cam_from_lidar.RotationMatrix() * r.transpose());
     const Eigen::Vector3d omega_prior = to_prior.angle() * to_prior.axis();
     const Eigen::Vector3d centre_prior = n3.Apply(options.prior_cam_from_lidar.TargetOriginInSource());
@@ -509,6 +510,22 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
       sigma2 = 2.0 * data_cost / (m_eff - 6.0);
     }
     cov_normalised *= sigma2;
+    // With a prior, its information is known, not estimated: only the data
+    // part is scaled by the residual variance,
+    //   Sigma = (J_d^T J_d / sigma^2 + J_p^T J_p / u^2)^-1,
+    // u the prior residuals' standard deviation (prior_unit); J_p its 6 rows.
+    if (with_prior && sigma2 > 0.0 && jac.rows() > 6) {
+      const Eigen::MatrixXd jd = jac.topRows(jac.rows() - 6);
+      const Eigen::MatrixXd jp = jac.bottomRows(6);
+      const Eigen::Matrix<double, 6, 6> information =
+          jd.transpose() * jd / sigma2 + jp.transpose() * jp / (prior_unit * prior_unit);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(information);
+      const double largest = es.eigenvalues().maxCoeff();
+      Eigen::Matrix<double, 6, 1> inverse = Eigen::Matrix<double, 6, 1>::Zero();
+      for (int k = 0; k < 6; ++k)
+        if (es.eigenvalues()(k) > 1e-14 * largest) inverse(k) = 1.0 / es.eigenvalues()(k);
+      cov_normalised = es.eigenvectors() * inverse.asDiagonal() * es.eigenvectors().transpose();
+    }
   } else {
     report.warnings.push_back("the covariance could not be computed (rank-deficient Jacobian)");
   }

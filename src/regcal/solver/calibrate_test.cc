@@ -225,6 +225,36 @@ TEST(PerspectiveSolve, PosePriorShowsInTheUncertainty) {
   const CalibrationReport tight = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, prior);
   EXPECT_LT(tight.std_translation_m.norm(), 0.3 * sigma);
   EXPECT_GT(tight.std_translation_m.norm(), 0.0);
+  // The prior's information is known, not rescaled by the residuals: the
+  // camera centre is never less certain than the prior alone, per axis.
+  // c = -R^T t, so dc = -R^T ([t]x omega + dt) for the reported (omega, t).
+  auto centre_std = [](const CalibrationReport& r) {
+    const Eigen::Matrix3d rt = r.cam_from_lidar.RotationMatrix().transpose();
+    const Eigen::Vector3d t = r.cam_from_lidar.translation;
+    Eigen::Matrix3d tx;
+    tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+    Eigen::Matrix<double, 3, 6> j;
+    j << -rt * tx, -rt;
+    const Eigen::Matrix3d cov = j * r.covariance * j.transpose();
+    return Eigen::Vector3d(cov.diagonal().cwiseMax(0.0).cwiseSqrt());
+  };
+  for (int i = 0; i < 3; ++i)
+    EXPECT_LE(centre_std(tight)[i], 1.001 * prior.prior_translation_m) << i;
+  // Nor when the residuals are much larger than their model (masks with 5 %
+  // of their pixels flipped, a 1 m / 20 deg prior).
+  SynthOptions noisy = o;
+  noisy.mask_noise.flip_percent = 5.0;
+  const SynthScene noisy_scene = GenerateSynthScene(noisy);
+  SolveOptions loose = plain;
+  loose.prior_cam_from_lidar = noisy_scene.initial_cam_from_lidar;
+  loose.prior_rotation_deg = 20.0;
+  loose.prior_translation_m = 1.0;
+  const CalibrationReport r = Calibrate(noisy_scene.camera, FramesFromSynthScene(noisy_scene, {}),
+                                        noisy_scene.initial_cam_from_lidar, loose);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(centre_std(r)[i], 1.001) << i;
+    EXPECT_LE(r.std_rotation_deg[i], 20.02) << i;
+  }
 }
 
 // Honest uncertainty: over many scenes the per-axis |error| / sigma has a
