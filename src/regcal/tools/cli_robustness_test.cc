@@ -477,6 +477,15 @@ TEST_F(RecordingCli, CalibratesASceneAndRefusesBadInputClearly) {
   r = Run(bad);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("not both"), std::string::npos) << r.err;
+  // A start uncertainty that is not a positive number, named.
+  for (const char* option : {"--initial-error", "--initial-translation-error"}) {
+    bad = args;
+    bad.insert(bad.end(), {option, "-0.2"});
+    r = Run(bad);
+    EXPECT_TRUE(r.exited && r.exit_code != 0) << option;
+    EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out + "/calibration.json.tmp"));
+  }
 }
 
 

@@ -1,5 +1,7 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 // The `regcal` command line (SPEC §7): parses arguments and calls the library.
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 
@@ -12,6 +14,16 @@
 #include "regcal/tools/recording_command.h"
 
 int main(int argc, char** argv) {
+  // CLI11's PositiveNumber prints its range up to DBL_MAX on failure.
+  const CLI::Validator kPositive(
+      [](std::string& input) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(input.c_str(), &end);
+        if (end == input.c_str() || *end != '\0' || !(v > 0.0) || !std::isfinite(v))
+          return "must be a positive number, got '" + input + "'";
+        return std::string();
+      },
+      "POSITIVE");
   using namespace regcal;
   CLI::App app{"regcal: target-less lidar-camera calibration from planar regions"};
   app.require_subcommand(1);
@@ -82,10 +94,12 @@ int main(int argc, char** argv) {
                       "per frame");
   cal_cmd->add_option("--initial-error", recording.options.initial_error_deg,
                       "real-recording mode: how far (deg) the start's rotation may be off")
+      ->check(kPositive)
       ->capture_default_str();
   cal_cmd->add_option("--initial-translation-error", recording.options.initial_translation_error_m,
                       "real-recording mode: how far (m) the start's camera centre may be off "
                       "(with --initial-error, the standard deviations of the start's prior)")
+      ->check(kPositive)
       ->capture_default_str();
   cal_cmd->add_option("--min-iou", recording.options.pairing.min_iou,
                       "real-recording mode: least overlap (IoU) of a mask and a projected "
