@@ -15,6 +15,7 @@
 //   N = Na + Nb, c = (Na ca + Nb cb) / N,
 //   M = Ma + Mb + (Na Nb / N) (ca - cb)(ca - cb)^T.
 #include "regcal/region/cloud_segments.h"
+#include "regcal/region/lidar_region.h"
 
 #include <algorithm>
 #include <map>
@@ -778,34 +779,24 @@ class ReflectivitySplitter {
 void ExtendPlanesAcrossRingGaps(const PointCloud& cloud, double plane_distance,
                           std::vector<CloudSegment>* segments) {
   if (cloud.ring.size() != cloud.size() || cloud.size() == 0) return;
-  auto elevation = [](const Eigen::Vector3d& p) {
-    return std::atan2(p.z(), std::hypot(p.x(), p.y()));
-  };
   constexpr int kBins = 720;
-  auto bin_of = [](const Eigen::Vector3d& p) {
-    const int b = static_cast<int>(std::floor((std::atan2(p.y(), p.x()) + kPi) / (2 * kPi) * kBins));
-    return std::max(0, std::min(kBins - 1, b));
-  };
-  // Rings ordered by mean elevation; points per ring.
-  std::map<int, std::pair<double, int>> ring_elevation;
+  // Rings ordered by mean elevation (RingStructure positions); points per ring.
+  std::vector<double> elevation;
+  std::vector<int> finite_rings, finite_index;
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (!cloud.xyz[i].allFinite()) continue;
-    auto& [sum, count] = ring_elevation[cloud.ring[i]];
-    sum += elevation(cloud.xyz[i]);
-    ++count;
+    elevation.push_back(LidarElevation(cloud.xyz[i]));
+    finite_rings.push_back(cloud.ring[i]);
+    finite_index.push_back(static_cast<int>(i));
   }
-  std::vector<std::pair<double, int>> order;  // (elevation, ring)
-  for (const auto& [ring, sc] : ring_elevation) order.emplace_back(sc.first / sc.second, ring);
-  std::sort(order.begin(), order.end());
-  std::map<int, int> rank;
-  for (size_t r = 0; r < order.size(); ++r) rank[order[r].second] = static_cast<int>(r);
-  std::vector<std::vector<int>> points_of_rank(order.size());
+  const RingStructure rings = RingsFromLabels(elevation, finite_rings);
+  const int num_rings = static_cast<int>(rings.elevation.size());
+  std::vector<std::vector<int>> points_of_rank(num_rings);
   std::vector<int> point_rank(cloud.size(), -1);
-  for (size_t i = 0; i < cloud.size(); ++i)
-    if (cloud.xyz[i].allFinite()) {
-      point_rank[i] = rank[cloud.ring[i]];
-      points_of_rank[point_rank[i]].push_back(static_cast<int>(i));
-    }
+  for (size_t k = 0; k < finite_index.size(); ++k) {
+    point_rank[finite_index[k]] = rings.ring_of_point[k];
+    points_of_rank[rings.ring_of_point[k]].push_back(finite_index[k]);
+  }
   std::vector<char> owned(cloud.size(), 0);
   for (const auto& seg : *segments)
     if (seg.kind == "plane")
@@ -814,19 +805,19 @@ void ExtendPlanesAcrossRingGaps(const PointCloud& cloud, double plane_distance,
     if (seg.kind != "plane" || seg.indices.empty()) continue;
     for (int direction : {-1, 1}) {
       for (int step = 0; step < 3; ++step) {
-        int edge = direction < 0 ? static_cast<int>(order.size()) : -1;
+        int edge = direction < 0 ? num_rings : -1;
         for (int i : seg.indices)
           edge = direction < 0 ? std::min(edge, point_rank[i]) : std::max(edge, point_rank[i]);
         const int next = edge + direction;
-        if (next < 0 || next >= static_cast<int>(order.size())) break;
+        if (next < 0 || next >= num_rings) break;
         std::vector<int> edge_count(kBins, 0);
         for (int i : seg.indices)
-          if (point_rank[i] == edge) ++edge_count[bin_of(cloud.xyz[i])];
+          if (point_rank[i] == edge) ++edge_count[AzimuthBin(cloud.xyz[i], kBins)];
         std::vector<int> added;
         std::vector<int> covered_count(kBins, 0);
         for (int i : points_of_rank[next]) {
           if (owned[i]) continue;
-          const int b = bin_of(cloud.xyz[i]);
+          const int b = AzimuthBin(cloud.xyz[i], kBins);
           if (!(edge_count[b] || edge_count[(b + 1) % kBins] || edge_count[(b + kBins - 1) % kBins]))
             continue;
           if (std::abs(seg.plane.SignedDistance(cloud.xyz[i])) > plane_distance) continue;

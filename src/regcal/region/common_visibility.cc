@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 
 #include <opencv2/imgproc.hpp>
 
@@ -12,7 +11,6 @@ namespace regcal {
 namespace {
 
 
-double Elevation(const Eigen::Vector3d& p) { return std::atan2(p.z(), std::hypot(p.x(), p.y())); }
 
 }  // namespace
 
@@ -63,7 +61,7 @@ PixelRays::PixelRays(const Camera& camera) : width_(camera.width), height_(camer
 }
 
 bool LidarCoverage::Contains(const Eigen::Vector3d& p) const {
-  const double e = Elevation(p);
+  const double e = LidarElevation(p);
   return e >= min_elevation && e <= max_elevation && p.norm() <= max_range;
 }
 
@@ -90,8 +88,8 @@ LidarCoverage CoverageOfRegion(const LidarRegion& region, double range_margin) {
   if (v.empty()) return c;
   double lo = 1e300, hi = -1e300, far = 0.0;
   for (const auto& p : v) {
-    lo = std::min(lo, Elevation(p));
-    hi = std::max(hi, Elevation(p));
+    lo = std::min(lo, LidarElevation(p));
+    hi = std::max(hi, LidarElevation(p));
     far = std::max(far, p.norm());
   }
   c.max_range = range_margin * far;
@@ -153,15 +151,9 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
   // The region's ring elevations (mean per ring), else the scan's step.
   double gap_low = region.scan.elevation_step, gap_high = region.scan.elevation_step;
   if (!region.rings.empty() && region.rings.size() == region.points.size()) {
-    std::map<int, std::pair<double, int>> per_ring;
-    for (size_t i = 0; i < region.points.size(); ++i) {
-      auto& [sum, count] = per_ring[region.rings[i]];
-      sum += Elevation(region.points[i]);
-      ++count;
-    }
-    std::vector<double> e;
-    for (const auto& [ring, sc] : per_ring) e.push_back(sc.first / sc.second);
-    std::sort(e.begin(), e.end());
+    std::vector<double> elevation;
+    for (const auto& p : region.points) elevation.push_back(LidarElevation(p));
+    const std::vector<double> e = RingsFromLabels(elevation, region.rings).elevation;
     if (e.size() >= 2) {
       gap_low = e[1] - e[0];
       gap_high = e[e.size() - 1] - e[e.size() - 2];
@@ -171,7 +163,7 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
   double lo = 1e300, hi = -1e300;
   for (const auto& f : region.mesh.faces)
     for (int k = 0; k < 3; ++k) {
-      const double e = Elevation(region.mesh.vertices[f[k]]);
+      const double e = LidarElevation(region.mesh.vertices[f[k]]);
       lo = std::min(lo, e);
       hi = std::max(hi, e);
     }
@@ -179,7 +171,7 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
     // Half a gap past the mesh: the segment's next ring beyond the image.
     bool lower = false, higher = false;
     for (const auto& p : *whole_points) {
-      const double e = Elevation(p);
+      const double e = LidarElevation(p);
       lower = lower || e < lo - 0.5 * gap_low;
       higher = higher || e > hi + 0.5 * gap_high;
     }
@@ -194,8 +186,8 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
     const std::vector<Eigen::Vector3d>& points = whole_points ? *whole_points : region.points;
     double e_min = 1e300, e_max = -1e300;
     for (const auto& p : points) {
-      e_min = std::min(e_min, Elevation(p));
-      e_max = std::max(e_max, Elevation(p));
+      e_min = std::min(e_min, LidarElevation(p));
+      e_max = std::max(e_max, LidarElevation(p));
     }
     const Plane& plane = region.plane;
     auto hidden_beyond = [&](bool low) {
@@ -204,12 +196,12 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
       std::vector<char> done(sweep->bins, 0);
       int hidden = 0, seen = 0;
       for (const auto& p : points) {
-        const double e = Elevation(p);
+        const double e = LidarElevation(p);
         if (low ? e > edge + 0.5 * gap : e < edge - 0.5 * gap) continue;
         const int bin = sweep->Bin(p);
         if (done[bin]) continue;
         done[bin] = 1;
-        const double azimuth = std::atan2(p.y(), p.x());
+        const double azimuth = LidarAzimuth(p);
         // Range at which the ray of elevation e at this azimuth meets the plane.
         auto plane_range = [&](double e) {
           const Eigen::Vector3d d(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth),
@@ -242,19 +234,10 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
     if (hidden_beyond(false)) coverage->max_elevation = std::min(coverage->max_elevation, hi);
   }
   long long below = 0, above = 0;
-  LidarCoverage band;
-  band.min_elevation = lo - gap_low;
-  band.max_elevation = hi + gap_high;
-  const CoverageTest above_floor([&] {
-    LidarCoverage c;
-    c.min_elevation = band.min_elevation;
-    return c;
-  }());
-  const CoverageTest below_ceiling([&] {
-    LidarCoverage c;
-    c.max_elevation = band.max_elevation;
-    return c;
-  }());
+  LidarCoverage floor, ceiling;
+  floor.min_elevation = lo - gap_low;
+  ceiling.max_elevation = hi + gap_high;
+  const CoverageTest above_floor(floor), below_ceiling(ceiling);
   ForEachMaskPointOnPlane(mask, rays, cam_from_lidar, region.plane,
                           [&](int, int, const Eigen::Vector3d* point) {
                             if (!point) return;
@@ -265,11 +248,7 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
   if (above >= min_pixels) coverage->max_elevation = std::min(coverage->max_elevation, hi);
 }
 
-int SweepByAzimuth::Bin(const Eigen::Vector3d& p) const {
-  const double azimuth = std::atan2(p.y(), p.x());  // [-pi, pi]
-  const int bin = static_cast<int>(std::floor((azimuth + kPi) / (2.0 * kPi) * bins));
-  return std::max(0, std::min(bins - 1, bin));
-}
+int SweepByAzimuth::Bin(const Eigen::Vector3d& p) const { return AzimuthBin(p, bins); }
 
 double SweepByAzimuth::NextRing(double from, bool down, double max_span,
                                 int min_returns) const {
@@ -294,7 +273,7 @@ SweepByAzimuth IndexSweepByAzimuth(const std::vector<Eigen::Vector3d>& points, d
   for (const auto& p : points) {
     const double range = p.norm();
     if (!p.allFinite() || range < min_range) continue;
-    const double e = Elevation(p);
+    const double e = LidarElevation(p);
     sweep.returns[sweep.Bin(p)].emplace_back(static_cast<float>(e), static_cast<float>(range));
     const int k = static_cast<int>(std::floor((e + 0.5 * kPi) / (0.05 * kPi / 180.0)));
     ++sweep.per_elevation[std::max(0, std::min(k, 3599))];

@@ -38,6 +38,34 @@
 #include "regcal/region/scan_cells.h"
 
 namespace regcal {
+double LidarAzimuth(const Eigen::Vector3d& p) { return std::atan2(p.y(), p.x()); }
+double LidarElevation(const Eigen::Vector3d& p) { return std::atan2(p.z(), p.head<2>().norm()); }
+
+int AzimuthBin(const Eigen::Vector3d& p, int bins) {
+  const int bin = static_cast<int>(std::floor((LidarAzimuth(p) + kPi) / (2.0 * kPi) * bins));
+  return std::max(0, std::min(bins - 1, bin));
+}
+
+RingStructure RingsFromLabels(const std::vector<double>& elevation, const std::vector<int>& rings) {
+  std::map<int, std::pair<double, int>> sums;  // ring id -> (sum of e, count)
+  for (size_t i = 0; i < rings.size(); ++i) {
+    sums[rings[i]].first += elevation[i];
+    sums[rings[i]].second += 1;
+  }
+  std::vector<std::pair<double, int>> order;  // (mean e, ring id)
+  for (const auto& [id, s] : sums) order.emplace_back(s.first / s.second, id);
+  std::sort(order.begin(), order.end());
+  std::map<int, int> position;
+  RingStructure result;
+  for (size_t k = 0; k < order.size(); ++k) {
+    position[order[k].second] = static_cast<int>(k);
+    result.elevation.push_back(order[k].first);
+  }
+  result.ring_of_point.resize(rings.size());
+  for (size_t i = 0; i < rings.size(); ++i) result.ring_of_point[i] = position[rings[i]];
+  return result;
+}
+
 namespace {
 
 std::string RegionLabel(const std::string& name) { return "region '" + name + "'"; }
@@ -48,9 +76,6 @@ double Median(std::vector<double> values) {
   std::nth_element(values.begin(), values.begin() + mid, values.end());
   return values[mid];
 }
-
-double Azimuth(const Eigen::Vector3d& p) { return std::atan2(p.y(), p.x()); }
-double Elevation(const Eigen::Vector3d& p) { return std::atan2(p.z(), p.head<2>().norm()); }
 
 // Angle between the directions of a and b seen from the origin,
 // atan2(|a x b|, a . b) (accurate for small angles, no normalisation needed).
@@ -116,33 +141,6 @@ std::vector<int> RansacPlaneInliers(const std::vector<Eigen::Vector3d>& points,
   segmentation.segment(inliers, coefficients);
   pcl::console::setVerbosityLevel(verbosity);
   return std::vector<int>(inliers.indices.begin(), inliers.indices.end());
-}
-
-// Rings of a set of points, numbered by ascending mean elevation.
-struct RingStructure {
-  std::vector<int> ring_of_point;  // position in `elevation`
-  std::vector<double> elevation;   // mean elevation per ring, ascending
-  bool valid() const { return elevation.size() >= 2; }
-};
-
-RingStructure RingsFromLabels(const std::vector<double>& elevation, const std::vector<int>& rings) {
-  std::map<int, std::pair<double, int>> sums;  // ring id -> (sum of e, count)
-  for (size_t i = 0; i < rings.size(); ++i) {
-    sums[rings[i]].first += elevation[i];
-    sums[rings[i]].second += 1;
-  }
-  std::vector<std::pair<double, int>> order;  // (mean e, ring id)
-  for (const auto& [id, s] : sums) order.emplace_back(s.first / s.second, id);
-  std::sort(order.begin(), order.end());
-  std::map<int, int> position;
-  RingStructure result;
-  for (size_t k = 0; k < order.size(); ++k) {
-    position[order[k].second] = static_cast<int>(k);
-    result.elevation.push_back(order[k].first);
-  }
-  result.ring_of_point.resize(rings.size());
-  for (size_t i = 0; i < rings.size(); ++i) result.ring_of_point[i] = position[rings[i]];
-  return result;
 }
 
 // Rings as clusters of elevation. The n - 1 gaps between sorted elevations,
@@ -221,7 +219,7 @@ RingStructure RingsFromElevation(const std::vector<double>& elevation) {
 
 RingStructure FindRings(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& rings) {
   std::vector<double> elevation(points.size());
-  for (size_t i = 0; i < points.size(); ++i) elevation[i] = Elevation(points[i]);
+  for (size_t i = 0; i < points.size(); ++i) elevation[i] = LidarElevation(points[i]);
   return rings.empty() ? RingsFromElevation(elevation) : RingsFromLabels(elevation, rings);
 }
 
@@ -235,7 +233,7 @@ ScanPattern PatternFromRings(const std::vector<Eigen::Vector3d>& points,
   if (!rings.valid()) return pattern;
   std::vector<std::vector<double>> azimuths(rings.elevation.size());
   for (size_t i = 0; i < points.size(); ++i) {
-    azimuths[rings.ring_of_point[i]].push_back(Azimuth(points[i]));
+    azimuths[rings.ring_of_point[i]].push_back(LidarAzimuth(points[i]));
   }
   std::vector<double> steps;
   for (std::vector<double>& a : azimuths) {

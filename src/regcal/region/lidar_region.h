@@ -27,6 +27,22 @@ struct ScanPattern {
   bool valid() const { return azimuth_step > 0.0 && elevation_step > 0.0; }
 };
 
+// Directions seen from the sensor (lidar frame, sensor at the origin):
+// azimuth atan2(y, x) in [-pi, pi], elevation atan2(z, hypot(x, y)), radians.
+double LidarAzimuth(const Eigen::Vector3d& point_in_lidar);
+double LidarElevation(const Eigen::Vector3d& point_in_lidar);
+// The bin of the point's azimuth among `bins` equal bins over [-pi, pi].
+int AzimuthBin(const Eigen::Vector3d& point_in_lidar, int bins);
+
+// Rings of a set of points, numbered by ascending mean elevation.
+struct RingStructure {
+  std::vector<int> ring_of_point;  // position in `elevation`
+  std::vector<double> elevation;   // mean elevation per ring, ascending
+  bool valid() const { return elevation.size() >= 2; }
+};
+// From each point's elevation and ring id (any integers).
+RingStructure RingsFromLabels(const std::vector<double>& elevation, const std::vector<int>& rings);
+
 struct MeshingOptions {
   // RANSAC plane fit: inlier distance (metres) and iterations.
   double plane_inlier_distance = 0.05;

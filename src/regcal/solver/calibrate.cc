@@ -453,81 +453,82 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
     report.warnings.push_back(s.str());
   }
 
-  // Covariance with Ceres (rank-revealing SVD), scaled by the residual
-  // variance sigma^2 = 2 cost / (m - 6).
-  ceres::Covariance::Options cov_options;
-  cov_options.algorithm_type = ceres::DENSE_SVD;
-  cov_options.null_space_rank = -1;
-  cov_options.min_reciprocal_condition_number = 1e-14;
-  ceres::Covariance covariance(cov_options);
-  std::vector<std::pair<const double*, const double*>> blocks = {
-      {omega0, omega0}, {omega0, t_final}, {t_final, t_final}};
+  // Covariance of (omega, t'): the inverse of J^T J (Ceres, rank-revealing
+  // SVD) scaled by the residual variance sigma^2.
+  // The 16 (or 17) residuals of one region are moments of one outline, so
+  // their errors are strongly correlated: counted as independent they
+  // overstate the information ~4x and understate the residual variance.
+  // We count kEffectivePerRegion independent residuals per region (about
+  // the region's area, centroid and elongation), i.e.
+  //   Sigma = (m / m_eff) * (2 cost / (m_eff - 6)) * (J^T J)^-1,
+  // m_eff = kEffectivePerRegion * regions (at least 7). On synthetic scans
+  // this brings the median |error| / sigma to about 0.7, as for a Gaussian.
+  //
+  // The sphere formulation whitens each region's residuals by their
+  // predicted covariance (generalised least squares): they are then
+  // independent, and m_eff is the number of unit-variance residuals,
+  //   Sigma = (2 cost / (m_eff - 6)) (J^T J)^-1,  m_eff = sum of effective_count.
+  //
+  // With a prior, its 6 residuals (the last rows) are not measurements:
+  // they count neither in m nor in the cost that estimates the residual
+  // variance (their information is in J^T J, in the same units).
+  constexpr double kEffectivePerRegion = 4.0;
+  const int prior_rows = with_prior ? 6 : 0;
+  double data_cost = cost;
+  for (int k = 0; k < prior_rows && k < static_cast<int>(residuals.size()); ++k) {
+    const double r = residuals[residuals.size() - 1 - k];
+    data_cost -= 0.5 * r * r;
+  }
+  data_cost = std::max(0.0, data_cost);
+  const double m = crs.num_rows - prior_rows;
+  double m_eff = std::max(7.0, kEffectivePerRegion * regions.size());
+  double sigma2 = (m / m_eff) * 2.0 * data_cost / (m_eff - 6.0);
+  if (sphere) {
+    m_eff = 0;
+    for (double count : whitened_count) m_eff += count;
+    m_eff = std::max(7.0, m_eff);
+    sigma2 = 2.0 * data_cost / (m_eff - 6.0);
+  }
   Eigen::Matrix<double, 6, 6> cov_normalised = Eigen::Matrix<double, 6, 6>::Zero();
-  if (covariance.Compute(blocks, &local)) {
-    double oo[9], ot[9], tt[9];
-    covariance.GetCovarianceBlock(omega0, omega0, oo);
-    covariance.GetCovarianceBlock(omega0, t_final, ot);
-    covariance.GetCovarianceBlock(t_final, t_final, tt);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) {
-        cov_normalised(i, j) = oo[3 * i + j];
-        cov_normalised(i, 3 + j) = ot[3 * i + j];
-        cov_normalised(3 + j, i) = ot[3 * i + j];
-        cov_normalised(3 + i, 3 + j) = tt[3 * i + j];
-      }
-    // The 16 (or 17) residuals of one region are moments of one outline, so
-    // their errors are strongly correlated: counted as independent they
-    // overstate the information ~4x and understate the residual variance.
-    // We count kEffectivePerRegion independent residuals per region (about
-    // the region's area, centroid and elongation), i.e.
-    //   Sigma = (m / m_eff) * (2 cost / (m_eff - 6)) * (J^T J)^-1,
-    // m_eff = kEffectivePerRegion * regions (at least 7). On synthetic scans
-    // this brings the median |error| / sigma to about 0.7, as for a Gaussian.
-    //
-    // The sphere formulation whitens each region's residuals by their
-    // predicted covariance (generalised least squares): they are then
-    // independent, and m_eff is the number of unit-variance residuals,
-    //   Sigma = (2 cost / (m_eff - 6)) (J^T J)^-1,  m_eff = sum of effective_count.
-    //
-    // With a prior, its 6 residuals (the last rows) are not measurements:
-    // they count neither in m nor in the cost that estimates the residual
-    // variance (their information is in J^T J, in the same units).
-    constexpr double kEffectivePerRegion = 4.0;
-    const int prior_rows = with_prior ? 6 : 0;
-    double data_cost = cost;
-    for (int k = 0; k < prior_rows && k < static_cast<int>(residuals.size()); ++k) {
-      const double r = residuals[residuals.size() - 1 - k];
-      data_cost -= 0.5 * r * r;
-    }
-    data_cost = std::max(0.0, data_cost);
-    const double m = crs.num_rows - prior_rows;
-    double m_eff = std::max(7.0, kEffectivePerRegion * regions.size());
-    double sigma2 = (m / m_eff) * 2.0 * data_cost / (m_eff - 6.0);
-    if (sphere) {
-      m_eff = 0;
-      for (double count : whitened_count) m_eff += count;
-      m_eff = std::max(7.0, m_eff);
-      sigma2 = 2.0 * data_cost / (m_eff - 6.0);
-    }
-    cov_normalised *= sigma2;
+  if (with_prior && sigma2 > 0.0 && jac.rows() > 6) {
     // With a prior, its information is known, not estimated: only the data
     // part is scaled by the residual variance,
     //   Sigma = (J_d^T J_d / sigma^2 + J_p^T J_p / u^2)^-1,
     // u the prior residuals' standard deviation (prior_unit); J_p its 6 rows.
-    if (with_prior && sigma2 > 0.0 && jac.rows() > 6) {
-      const Eigen::MatrixXd jd = jac.topRows(jac.rows() - 6);
-      const Eigen::MatrixXd jp = jac.bottomRows(6);
-      const Eigen::Matrix<double, 6, 6> information =
-          jd.transpose() * jd / sigma2 + jp.transpose() * jp / (prior_unit * prior_unit);
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(information);
-      const double largest = es.eigenvalues().maxCoeff();
-      Eigen::Matrix<double, 6, 1> inverse = Eigen::Matrix<double, 6, 1>::Zero();
-      for (int k = 0; k < 6; ++k)
-        if (es.eigenvalues()(k) > 1e-14 * largest) inverse(k) = 1.0 / es.eigenvalues()(k);
-      cov_normalised = es.eigenvectors() * inverse.asDiagonal() * es.eigenvectors().transpose();
-    }
+    const Eigen::MatrixXd jd = jac.topRows(jac.rows() - 6);
+    const Eigen::MatrixXd jp = jac.bottomRows(6);
+    const Eigen::Matrix<double, 6, 6> information =
+        jd.transpose() * jd / sigma2 + jp.transpose() * jp / (prior_unit * prior_unit);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(information);
+    const double largest = es.eigenvalues().maxCoeff();
+    Eigen::Matrix<double, 6, 1> inverse = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int k = 0; k < 6; ++k)
+      if (es.eigenvalues()(k) > 1e-14 * largest) inverse(k) = 1.0 / es.eigenvalues()(k);
+    cov_normalised = es.eigenvectors() * inverse.asDiagonal() * es.eigenvectors().transpose();
   } else {
-    report.warnings.push_back("the covariance could not be computed (rank-deficient Jacobian)");
+    ceres::Covariance::Options cov_options;
+    cov_options.algorithm_type = ceres::DENSE_SVD;
+    cov_options.null_space_rank = -1;
+    cov_options.min_reciprocal_condition_number = 1e-14;
+    ceres::Covariance covariance(cov_options);
+    const std::vector<std::pair<const double*, const double*>> blocks = {
+        {omega0, omega0}, {omega0, t_final}, {t_final, t_final}};
+    if (covariance.Compute(blocks, &local)) {
+      double oo[9], ot[9], tt[9];
+      covariance.GetCovarianceBlock(omega0, omega0, oo);
+      covariance.GetCovarianceBlock(omega0, t_final, ot);
+      covariance.GetCovarianceBlock(t_final, t_final, tt);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          cov_normalised(i, j) = oo[3 * i + j];
+          cov_normalised(i, 3 + j) = ot[3 * i + j];
+          cov_normalised(3 + j, i) = ot[3 * i + j];
+          cov_normalised(3 + i, 3 + j) = tt[3 * i + j];
+        }
+      cov_normalised *= sigma2;
+    } else {
+      report.warnings.push_back("the covariance could not be computed (rank-deficient Jacobian)");
+    }
   }
   // Physical parameters: rotation vector omega (camera frame) and
   // t = t'/s3 - exp(omega) R c3, so dt/domega = [R c3]x, dt/dt' = I / s3.

@@ -238,19 +238,16 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       // While the pose is off, the mask is clipped where it lies shifted onto
       // the segment's projection (the pairing's shift), then shifted back.
       const bool shifted = offset.norm() > 0.5;
-      auto shift_mask = [&](const cv::Mat1b& m, double sign) {
-        return ShiftedImage(m, sign * offset);
-      };
       if (!clip_masks && !options.clip_lidar_limits_from_start) {
         pair.mask = mask;
       } else {
-        const cv::Mat1b aligned = shifted ? shift_mask(mask, -1.0) : mask;
+        const cv::Mat1b aligned = shifted ? ShiftedImage(mask, -offset) : mask;
         LimitCoverageToRegionRings(pair.lidar, aligned, rays, pose,
                                    clip_masks ? &coverage : &limits, 200, &whole.points,
                                    &fs.sweep);
         const cv::Mat1b clipped = ClipMaskToCoverage(aligned, rays, pose, pair.lidar.plane,
                                                      clip_masks ? coverage : limits);
-        pair.mask = shifted ? shift_mask(clipped, 1.0) : clipped;
+        pair.mask = shifted ? ShiftedImage(clipped, offset) : clipped;
       }
       const long long kept = cv::countNonZero(pair.mask);
       if (kept < options.min_clipped_mask_pixels) {
