@@ -378,6 +378,11 @@ int main(int argc, char** argv) {
   rec->add_option("--model-error", rec_options.model_relative_error);
   rec->add_option("--robust-error", rec_options.robust_relative_error);
   rec->add_option("--rounds", rec_options.max_rounds);
+  rec->add_option("--segment-to-mask", rec_options.segment_to_mask_tolerance_px, "px, 0: off");
+  rec->add_option("--seg-smoothness", rec_options.segmentation.smoothness_angle_deg, "deg");
+  rec->add_option("--seg-max-rms", rec_options.segmentation.max_rms, "m");
+  rec->add_option("--seg-seed-rms", rec_options.segmentation.max_seed_rms, "m");
+  rec->add_option("--seg-plane-distance", rec_options.segmentation.max_plane_distance, "m");
   bool late_limits = false;
   rec->add_flag("--late-limits", late_limits, "clip at the lidar's limits from the third round only");
   bool no_prior = false;

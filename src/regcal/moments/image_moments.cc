@@ -74,8 +74,13 @@ NormalisedMask NormaliseMask(const cv::Mat1b& mask, const Camera& camera, int su
   // (i, j) has the centre x = x_first + j dx, dx = 1 / (s fx). The grid covers
   // the undistorted image of the mask's bounding box (a homeomorphism maps
   // the box's border around its interior).
-  supersample = std::max(1, supersample);
+  // A large mask needs no finer grid (its outline's pixels are a small part
+  // of its area), and would make the map large: at most ~2 M samples.
   const cv::Rect box = cv::boundingRect(mask);
+  supersample = std::max(1, supersample);
+  while (supersample > 1 &&
+         static_cast<double>(box.area()) * supersample * supersample > 2.0e6)
+    --supersample;
   double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
   auto include = [&](double u, double v) {
     Eigen::Vector3d ray;

@@ -34,7 +34,8 @@ struct NormalisedMask {
 };
 
 // `supersample` >= 1: the undistorted grid has that many samples per pixel
-// along each axis (only used when the camera has distortion).
+// along each axis (only used when the camera has distortion), fewer when the
+// mask's bounding box would need more than about 2 M samples.
 NormalisedMask NormaliseMask(const cv::Mat1b& mask, const Camera& camera, int supersample = 2);
 
 // Moments of the mask after x' = N2(x), exact per rectangle.

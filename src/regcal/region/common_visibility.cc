@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace regcal {
@@ -28,7 +29,9 @@ PixelRays::PixelRays(const Camera& camera) : width_(camera.width), height_(camer
   const int gw = (width_ - 1 + kStep - 1) / kStep + 1, gh = (height_ - 1 + kStep - 1) / kStep + 1;
   std::vector<Eigen::Vector3d> grid(static_cast<size_t>(gw) * gh, Eigen::Vector3d::Zero());
   std::vector<unsigned char> grid_valid(grid.size(), 0);
-  for (int j = 0; j < gh; ++j)
+  // (Rows in parallel, each writing its own entries.)
+  cv::parallel_for_(cv::Range(0, gh), [&](const cv::Range& grid_rows) {
+  for (int j = grid_rows.start; j < grid_rows.end; ++j)
     for (int i = 0; i < gw; ++i) {
       const double x = std::min(i * kStep, width_ - 1), y = std::min(j * kStep, height_ - 1);
       Eigen::Vector3d ray;
@@ -41,7 +44,9 @@ PixelRays::PixelRays(const Camera& camera) : width_(camera.width), height_(camer
           camera.IsPerspective() && ray.z() > 0 ? Eigen::Vector3d(ray / ray.z()) : ray / norm;
       grid_valid[static_cast<size_t>(j) * gw + i] = 1;
     }
-  for (int y = 0; y < height_; ++y) {
+  });
+  cv::parallel_for_(cv::Range(0, height_), [&](const cv::Range& rows) {
+  for (int y = rows.start; y < rows.end; ++y) {
     const int j = std::max(0, std::min(y / kStep, gh - 2));
     const double y0 = j * kStep, y1 = std::min((j + 1) * kStep, height_ - 1);
     const double fy = y1 > y0 ? (y - y0) / (y1 - y0) : 0.0;
@@ -58,6 +63,7 @@ PixelRays::PixelRays(const Camera& camera) : width_(camera.width), height_(camer
       valid_[k] = 1;
     }
   }
+  });
 }
 
 bool LidarCoverage::Contains(const Eigen::Vector3d& p) const {
@@ -110,6 +116,8 @@ namespace {
 // meets `plane` (lidar frame) in front of the camera at X (lidar frame), and
 // fn(x, y, nullptr) for the others. Ray X = o + lambda d, o the camera centre,
 // d = R^T ray; it meets n . X = offset at lambda = (offset - n . o) / (n . d).
+// Rows run in parallel (cv::parallel_for_): fn may write to per-row state
+// only.
 template <typename Fn>
 void ForEachMaskPointOnPlane(const cv::Mat1b& mask, const PixelRays& rays,
                              const Rigid3d& cam_from_lidar, const Plane& plane, Fn fn) {
@@ -117,26 +125,29 @@ void ForEachMaskPointOnPlane(const cv::Mat1b& mask, const PixelRays& rays,
   const Eigen::Vector3d o = cam_from_lidar.TargetOriginInSource();
   const Eigen::Vector3d n_in_cam = cam_from_lidar.RotationMatrix() * plane.normal;
   const double numerator = plane.offset - plane.normal.dot(o);
-  for (int y = 0; y < mask.rows; ++y) {
-    const unsigned char* in = mask.ptr<unsigned char>(y);
-    for (int x = 0; x < mask.cols; ++x) {
-      if (in[x] == 0) continue;
-      bool hit = false;
-      if (rays.Valid(x, y)) {
-        const Eigen::Vector3d d_cam = rays.Ray(x, y);
-        const double denominator = n_in_cam.dot(d_cam);
-        if (std::abs(denominator) > 1e-12) {
-          const double lambda = numerator / denominator;
-          if (lambda > 0.0 && std::isfinite(lambda)) {
-            const Eigen::Vector3d point = o + lambda * (lidar_from_cam_rotation * d_cam);
-            fn(x, y, &point);
-            hit = true;
+  const cv::Rect box = cv::boundingRect(mask);
+  cv::parallel_for_(cv::Range(box.y, box.y + box.height), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      const unsigned char* in = mask.ptr<unsigned char>(y);
+      for (int x = box.x; x < box.x + box.width; ++x) {
+        if (in[x] == 0) continue;
+        bool hit = false;
+        if (rays.Valid(x, y)) {
+          const Eigen::Vector3d d_cam = rays.Ray(x, y);
+          const double denominator = n_in_cam.dot(d_cam);
+          if (std::abs(denominator) > 1e-12) {
+            const double lambda = numerator / denominator;
+            if (lambda > 0.0 && std::isfinite(lambda)) {
+              const Eigen::Vector3d point = o + lambda * (lidar_from_cam_rotation * d_cam);
+              fn(x, y, &point);
+              hit = true;
+            }
           }
         }
+        if (!hit) fn(x, y, nullptr);
       }
-      if (!hit) fn(x, y, nullptr);
     }
-  }
+  });
 }
 
 }  // namespace
@@ -233,17 +244,19 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
     if (hidden_beyond(true)) coverage->min_elevation = std::max(coverage->min_elevation, lo);
     if (hidden_beyond(false)) coverage->max_elevation = std::min(coverage->max_elevation, hi);
   }
-  long long below = 0, above = 0;
   LidarCoverage floor, ceiling;
   floor.min_elevation = lo - gap_low;
   ceiling.max_elevation = hi + gap_high;
   const CoverageTest above_floor(floor), below_ceiling(ceiling);
+  std::vector<long long> below_in_row(mask.rows, 0), above_in_row(mask.rows, 0);
   ForEachMaskPointOnPlane(mask, rays, cam_from_lidar, region.plane,
-                          [&](int, int, const Eigen::Vector3d* point) {
+                          [&](int, int y, const Eigen::Vector3d* point) {
                             if (!point) return;
-                            if (!above_floor(*point)) ++below;
-                            if (!below_ceiling(*point)) ++above;
+                            if (!above_floor(*point)) ++below_in_row[y];
+                            if (!below_ceiling(*point)) ++above_in_row[y];
                           });
+  long long below = 0, above = 0;
+  for (int y = 0; y < mask.rows; ++y) below += below_in_row[y], above += above_in_row[y];
   if (below >= min_pixels) coverage->min_elevation = std::max(coverage->min_elevation, lo);
   if (above >= min_pixels) coverage->max_elevation = std::min(coverage->max_elevation, hi);
 }
@@ -322,14 +335,16 @@ cv::Mat1b ClipMaskToCoverage(const cv::Mat1b& mask, const PixelRays& rays,
     return clipped;
   }
   const CoverageTest contains(coverage);
+  std::vector<long long> taken_in_row(mask.rows, 0);
   ForEachMaskPointOnPlane(mask, rays, cam_from_lidar, plane,
                           [&](int x, int y, const Eigen::Vector3d* point) {
                             if (point && contains(*point)) {
                               clipped(y, x) = 255;
                             } else {
-                              ++taken;
+                              ++taken_in_row[y];
                             }
                           });
+  for (long long t : taken_in_row) taken += t;
   if (removed) *removed = taken;
   return clipped;
 }
@@ -355,6 +370,35 @@ std::vector<int> PointsSeenByCamera(const std::vector<Eigen::Vector3d>& points_i
     seen.push_back(static_cast<int>(i));
   }
   return seen;
+}
+
+std::vector<int> PointsNearMask(const std::vector<Eigen::Vector3d>& points_in_lidar,
+                                const std::vector<int>& indices, const Camera& camera,
+                                const Rigid3d& cam_from_lidar, const cv::Mat1b& mask,
+                                double tolerance_px, const Eigen::Vector2d& offset_px) {
+  std::vector<int> kept;
+  if (mask.empty()) return kept;
+  const int pad = static_cast<int>(std::ceil(std::max(0.0, tolerance_px))) + 1;
+  const cv::Rect box = cv::boundingRect(mask);
+  if (box.area() == 0) return kept;
+  const cv::Rect area =
+      cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+      cv::Rect(0, 0, mask.cols, mask.rows);
+  // Distance (pixels) of each pixel of `area` to the nearest mask pixel.
+  cv::Mat1b outside = mask(area) == 0;
+  cv::Mat1f distance;
+  cv::distanceTransform(outside, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  for (int i : indices) {
+    const Eigen::Vector3d p = cam_from_lidar * points_in_lidar[i];
+    Eigen::Vector2d uv;
+    if (!(p.norm() > 1e-9) || !camera.Project(p, &uv)) continue;
+    uv += offset_px;
+    const int x = static_cast<int>(std::lround(uv.x())) - area.x;
+    const int y = static_cast<int>(std::lround(uv.y())) - area.y;
+    if (x < 0 || y < 0 || x >= area.width || y >= area.height) continue;
+    if (distance(y, x) <= tolerance_px) kept.push_back(i);
+  }
+  return kept;
 }
 
 }  // namespace regcal

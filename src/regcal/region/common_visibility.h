@@ -59,7 +59,7 @@ class CoverageTest {
   bool operator()(const Eigen::Vector3d& p) const {
     if (p.squaredNorm() > max_range2_) return false;
     if (!limited_) return true;
-    const double h = std::hypot(p.x(), p.y());
+    const double h = std::sqrt(p.x() * p.x() + p.y() * p.y());  // no overflow at lidar ranges
     return p.z() * cos_min_ - h * sin_min_ >= 0.0 && h * sin_max_ - p.z() * cos_max_ >= 0.0;
   }
 
@@ -147,5 +147,18 @@ std::vector<int> PointsSeenByCamera(const std::vector<Eigen::Vector3d>& points_i
                                     const Camera& camera, const Rigid3d& cam_from_lidar,
                                     double border_px = 0.5,
                                     const Eigen::Vector2d& offset_px = Eigen::Vector2d::Zero());
+
+// Indices (into `indices`) of the points of `indices` whose projection
+// (plus `offset_px`) lies within `tolerance_px` of a pixel of `mask`: the
+// part of a segment that the mask describes. A segment reaching beyond its
+// mask (a truck's rear panel and the bumper below it in one plane, a curb's
+// face and the bed behind it) would otherwise compare more surface than the
+// mask shows; the tolerance keeps the points along the edges both sides
+// share while the pose is still off by up to that much.
+std::vector<int> PointsNearMask(const std::vector<Eigen::Vector3d>& points_in_lidar,
+                                const std::vector<int>& indices, const Camera& camera,
+                                const Rigid3d& cam_from_lidar, const cv::Mat1b& mask,
+                                double tolerance_px,
+                                const Eigen::Vector2d& offset_px = Eigen::Vector2d::Zero());
 
 }  // namespace regcal

@@ -219,6 +219,51 @@ SweepByAzimuth SweepWithNextRing(const LidarRegion& wall, double next_deg, doubl
   return IndexSweepByAzimuth(points, 0.3);
 }
 
+TEST(CommonVisibility, SegmentPartsBeyondTheirMaskAreLeftOut) {
+  // A wall 10 m ahead, points every 0.1 m over 4 m x 2 m; the mask shows its
+  // upper 1 m only (a truck's panel above its bumper, in one plane).
+  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
+  const Rigid3d cam_from_lidar = CamFromLidarAtOrigin();
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> all;
+  for (double y = -2.0; y <= 2.0 + 1e-9; y += 0.1)
+    for (double z = -1.0; z <= 1.0 + 1e-9; z += 0.1) {
+      all.push_back(static_cast<int>(points.size()));
+      points.emplace_back(10.0, y, z);
+    }
+  // Image rows of z = 1 m and z = 0 m: v = 299.5 - 500 z / 10.
+  cv::Mat1b mask = cv::Mat1b::zeros(camera.height, camera.width);
+  mask(cv::Rect(299, 249, 203, 51)).setTo(255);  // z in [0, 1] m, |y| <= 2 m
+  const double tolerance = 10.0;  // pixels, 0.2 m at 10 m
+  const std::vector<int> kept =
+      PointsNearMask(points, all, camera, cam_from_lidar, mask, tolerance);
+  int wrongly_kept = 0, wrongly_dropped = 0;
+  std::vector<bool> is_kept(points.size(), false);
+  for (int i : kept) is_kept[i] = true;
+  for (int i : all) {
+    const double z = points[i].z();
+    // Within the mask, or clearly less than the tolerance (0.2 m) below
+    // it: kept; clearly more: left out.
+    const bool near = z >= -0.15;
+    const bool far = z <= -0.25;
+    if (far && is_kept[i]) ++wrongly_kept;
+    if (near && !is_kept[i]) ++wrongly_dropped;
+  }
+  EXPECT_EQ(wrongly_kept, 0);
+  EXPECT_EQ(wrongly_dropped, 0);
+  EXPECT_GT(kept.size(), all.size() / 2);
+  EXPECT_LT(kept.size(), all.size());
+  // With the pairing's image shift, 25 px down (0.5 m at 10 m), only the
+  // points from z = 0.5 m up land on the mask.
+  const std::vector<int> shifted = PointsNearMask(points, all, camera, cam_from_lidar, mask, 0.0,
+                                                  Eigen::Vector2d(0.0, 25.0));
+  for (int i : shifted) EXPECT_GE(points[i].z(), 0.5 - 1e-6) << points[i].transpose();
+  // An empty mask keeps nothing.
+  EXPECT_TRUE(PointsNearMask(points, all, camera, cam_from_lidar,
+                             cv::Mat1b::zeros(camera.height, camera.width), tolerance)
+                  .empty());
+}
+
 TEST(CommonVisibility, CoverageEndsWhereTheNextRingWasBlocked) {
   const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
   const PixelRays rays(camera);

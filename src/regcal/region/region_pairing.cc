@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "regcal/core/error.h"
@@ -290,11 +292,25 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   // footprint moved toward the mask's centroid, by `centre` plus at most
   // `deviation` grid pixels.
   const int radius = static_cast<int>(std::ceil(options.search_radius_px / s));
+  // The mask clipped to a segment's coverage depends on the pose only: kept
+  // for the second scoring pass.
+  struct ClippedMask {
+    cv::Mat1b grid;
+    PixelSet set;
+  };
+  // (One map per mask: the masks are scored in parallel.)
+  std::vector<std::map<size_t, ClippedMask>> clipped_cache(num_masks);
   auto score = [&](size_t m, size_t k, cv::Point2d centre, double deviation, bool near_common,
                    RegionMatch* match) {
-    const cv::Mat1b clipped =
-        ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
-    const PixelSet mask_set = ToPixelSet(clipped);
+    auto cached = clipped_cache[m].find(k);
+    if (cached == clipped_cache[m].end()) {
+      ClippedMask c;
+      c.grid = ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
+      c.set = ToPixelSet(c.grid);
+      cached = clipped_cache[m].emplace(k, std::move(c)).first;
+    }
+    const cv::Mat1b& clipped = cached->second.grid;
+    const PixelSet& mask_set = cached->second.set;
     const long long all = cv::countNonZero(small[m]);
     const long long count = static_cast<long long>(mask_set.pixels.size());
     if (count == 0) return false;
@@ -325,7 +341,8 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   std::vector<std::vector<RegionMatch>> candidates(num_masks);
   std::vector<std::vector<double>> iou(num_masks, std::vector<double>(num_segments, 0.0));
   auto score_all = [&](cv::Point2d centre, double deviation, bool near_common) {
-    for (size_t m = 0; m < num_masks; ++m) {
+    cv::parallel_for_(cv::Range(0, static_cast<int>(num_masks)), [&](const cv::Range& range) {
+    for (size_t m = static_cast<size_t>(range.start); m < static_cast<size_t>(range.end); ++m) {
       candidates[m].clear();
       std::fill(iou[m].begin(), iou[m].end(), 0.0);
       if (!mask_usable[m]) continue;
@@ -342,6 +359,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
         candidates[m].push_back(match);
       }
     }
+    });
   };
   score_all(cv::Point2d(0, 0), radius, false);
   // A pose error moves every projection about alike: the median shift of the
@@ -404,8 +422,11 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     std::sort(ks.begin(), ks.end(), [&](int a, int b) { return iou[m][a] > iou[m][b]; });
     cv::Mat1b explained = cv::Mat1b::zeros(grid_size);
     for (int k : ks) {
+      const auto cached = clipped_cache[m].find(static_cast<size_t>(k));
       const cv::Mat1b part =
-          ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
+          cached != clipped_cache[m].end()
+              ? cached->second.grid
+              : ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
       const double count = cv::countNonZero(part);
       cv::Mat1b both;
       cv::bitwise_and(part, explained, both);

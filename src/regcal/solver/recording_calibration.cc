@@ -77,6 +77,17 @@ void CompleteSegmentBoundaries(const PointCloud& cloud, const ScanPattern& scan,
   std::sort(order.begin(), order.end(),
             [&](size_t a, size_t b) { return original_size[a] < original_size[b]; });
   std::vector<bool> changed(segments->size(), false);
+  // The cloud's points by 1 m cell, so that each segment visits only the
+  // points near its bounding box.
+  constexpr double kIndexCell = 1.0;
+  auto index_key = [&](const Eigen::Vector3d& p) {
+    return std::make_tuple(static_cast<long long>(std::floor(p.x() / kIndexCell)),
+                           static_cast<long long>(std::floor(p.y() / kIndexCell)),
+                           static_cast<long long>(std::floor(p.z() / kIndexCell)));
+  };
+  std::map<std::tuple<long long, long long, long long>, std::vector<int>> cloud_index;
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.xyz[i].allFinite()) cloud_index[index_key(cloud.xyz[i])].push_back(static_cast<int>(i));
   for (size_t k : order) {
     CloudSegment& seg = (*segments)[k];
     for (int pass = 0; pass < passes; ++pass) {
@@ -98,8 +109,27 @@ void CompleteSegmentBoundaries(const PointCloud& cloud, const ScanPattern& scan,
       }
       lo.array() -= cell;
       hi.array() += cell;
+      std::vector<int> candidates;
+      {
+        const auto [x0, y0, z0] = index_key(lo);
+        const auto [x1, y1, z1] = index_key(hi);
+        const double cells = static_cast<double>(x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1);
+        if (cells > static_cast<double>(cloud_index.size())) {
+          for (const auto& [cell, points] : cloud_index)
+            candidates.insert(candidates.end(), points.begin(), points.end());
+        } else {
+          for (long long x = x0; x <= x1; ++x)
+            for (long long y = y0; y <= y1; ++y)
+              for (long long z = z0; z <= z1; ++z) {
+                const auto it = cloud_index.find(std::make_tuple(x, y, z));
+                if (it != cloud_index.end())
+                  candidates.insert(candidates.end(), it->second.begin(), it->second.end());
+              }
+        }
+        std::sort(candidates.begin(), candidates.end());
+      }
       std::vector<int> added;
-      for (size_t i = 0; i < cloud.size(); ++i) {
+      for (int i : candidates) {
         const int o = owner[i];
         if (o == static_cast<int>(k) || (o >= 0 && original_size[o] <= original_size[k])) continue;
         const Eigen::Vector3d& p = cloud.xyz[i];
@@ -151,6 +181,35 @@ cv::Mat1b ShiftedImage(const cv::Mat1b& image, const Eigen::Vector2d& offset) {
   return out;
 }
 
+// MeshFromPoints of a subset of one segment's points, the last subset of
+// each segment kept: from round to round the points a pair keeps mostly stay
+// the same.
+class SubsetMeshes {
+ public:
+  LidarRegion Mesh(const std::string& name, const LidarRegion& whole,
+                   const std::vector<int>& subset, const MeshingOptions& meshing) {
+    auto it = last_.find(whole.name);
+    if (it != last_.end() && it->second.first == subset) {
+      LidarRegion region = it->second.second;
+      region.name = name;
+      return region;
+    }
+    std::vector<Eigen::Vector3d> points;
+    std::vector<int> rings;
+    points.reserve(subset.size());
+    for (int i : subset) {
+      points.push_back(whole.points[i]);
+      if (!whole.rings.empty()) rings.push_back(whole.rings[i]);
+    }
+    LidarRegion region = MeshFromPoints(name, points, rings, meshing);
+    last_[whole.name] = {subset, region};
+    return region;
+  }
+
+ private:
+  std::map<std::string, std::pair<std::vector<int>, LidarRegion>> last_;
+};
+
 struct FrameSegments {
   std::vector<CloudSegment> segments;
   std::vector<LidarRegion> regions;  // meshed, one per usable segment
@@ -158,6 +217,7 @@ struct FrameSegments {
   MeshingOptions meshing;
   SweepByAzimuth sweep;
   PairingMasks pairing_masks;  // the frame's masks, prepared once
+  mutable SubsetMeshes seen_meshes, near_meshes;
 };
 
 // The region pairs of every frame at `pose`: pairing, then clipping both
@@ -206,16 +266,10 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
                                   pairing.grid_scale * match.shift.y);
       const std::vector<int> seen_local =
           PointsSeenByCamera(whole.points, camera, pose, 0.5, offset);
-      std::vector<Eigen::Vector3d> points;
-      std::vector<int> rings;
-      for (int i : seen_local) {
-        points.push_back(whole.points[i]);
-        if (!whole.rings.empty()) rings.push_back(whole.rings[i]);
-      }
       RegionPair pair;
       pair.name = mask_name + "~" + whole.name;
       try {
-        pair.lidar = MeshFromPoints(pair.name, points, rings, fs.meshing);
+        pair.lidar = fs.seen_meshes.Mesh(pair.name, whole, seen_local, fs.meshing);
       } catch (const Error& e) {
         out.rejected_masks.push_back({static_cast<int>(f), mask_name,
                                       "its segment (" + whole.name +
@@ -230,6 +284,20 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       if (offset.norm() > 0.5) footprint = ShiftedImage(footprint, offset);
       const cv::Mat1b mask =
           FillHolesCoveredBy(frames[f].masks[match.mask], footprint, 0.5, 0.01);
+      // Lidar side again, once the pose is near: only the part of the
+      // segment its mask describes (PointsNearMask).
+      if (clip_masks && options.segment_to_mask_tolerance_px > 0) {
+        const std::vector<int> near = PointsNearMask(
+            whole.points, seen_local, camera, pose, mask, options.segment_to_mask_tolerance_px,
+            offset);
+        if (near.size() < seen_local.size() &&
+            static_cast<int>(near.size()) >= pairing.min_segment_points) {
+          try {
+            pair.lidar = fs.near_meshes.Mesh(pair.name, whole, near, fs.meshing);
+          } catch (const Error&) {
+          }
+        }
+      }
       // Before the third round only where the lidar could not look (its
       // own or its vehicle's limits in elevation), from then on also its
       // range (the ray-plane intersections need a near pose).
@@ -392,6 +460,8 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
   CalibrationReport report;
   bool solved = false;
   int pre_alignments = 0;
+  int same_pairs_rounds = 0;  // rounds in a row that solved with the same pairs
+  double last_move_deg = 1e300, last_move_m = 1e300;
   // Every accepted round's answer: the clipping changes with the pose, so
   // the rounds may creep about the answer instead of settling; the one whose
   // regions overlap their masks best is returned (below).
@@ -407,8 +477,17 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     // Masks are clipped from the third round on, once two solves have
     // brought the pose near.
     const bool clip_masks = round >= 2;
-    RoundPairs pairs =
-        PairAndClip(camera, rays, frames, segmented, pose, pairing, options, nullptr, clip_masks);
+    // Once two rounds have kept the same pairs and the pose moves little,
+    // the pairs are kept and only clipped anew (pairing is half a round's
+    // time, and pairs flickering at a threshold keep the rounds from settling).
+    const bool keep_pairs = round >= 3 && same_pairs_rounds >= 2 &&
+                            last_move_deg < 0.25 && last_move_m < 0.03;
+    RoundPairs pairs = PairAndClip(camera, rays, frames, segmented, pose, pairing, options,
+                                   keep_pairs ? &current.pairs : nullptr, clip_masks);
+    if (keep_pairs) {
+      pairs.rejected_masks = current.rejected_masks;
+      pairs.rejected_segments = current.rejected_segments;
+    }
     Lap(&lap, &out.stage_ms.pairing);
     if (pairs.pairs.empty()) {
       if (!solved) {
@@ -523,6 +602,9 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     const auto keys = PairKeys(pairs.pairs);
     const bool same_pairs = keys == previous_keys;
     previous_keys = keys;
+    same_pairs_rounds = same_pairs ? same_pairs_rounds + 1 : 1;
+    last_move_deg = moved_deg;
+    last_move_m = moved_m;
     pose = attempt.cam_from_lidar;
     report = attempt;
     current = std::move(pairs);

@@ -69,6 +69,9 @@ struct RecordingOptions {
   // Clip the masks where the lidar could not look (LimitCoverageToRegionRings)
   // from the first round on, not from the third.
   bool clip_lidar_limits_from_start = true;
+  // From the third round on, a segment's points farther than this (pixels)
+  // from its mask are left out of the pair (PointsNearMask); 0 keeps them.
+  double segment_to_mask_tolerance_px = 10.0;
   // Pairs whose mask keeps fewer pixels after clipping are left out.
   long long min_clipped_mask_pixels = 300;
 };
