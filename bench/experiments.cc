@@ -379,6 +379,7 @@ int main(int argc, char** argv) {
   rec->add_option("--robust-error", rec_options.robust_relative_error);
   rec->add_option("--rounds", rec_options.max_rounds);
   rec->add_option("--segment-to-mask", rec_options.segment_to_mask_tolerance_px, "px, 0: off");
+  rec->add_option("--max-pair-delta", rec_options.max_pair_delta_percent, "percent, 0: off");
   rec->add_option("--seg-smoothness", rec_options.segmentation.smoothness_angle_deg, "deg");
   rec->add_option("--seg-max-rms", rec_options.segmentation.max_rms, "m");
   rec->add_option("--seg-seed-rms", rec_options.segmentation.max_seed_rms, "m");

@@ -294,20 +294,44 @@ SweepByAzimuth IndexSweepByAzimuth(const std::vector<Eigen::Vector3d>& points, d
   return sweep;
 }
 
-cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const cv::Mat1b& footprint,
-                             double min_fraction, double max_hole_fraction) {
-  cv::Mat1b filled = mask.clone();
-  if (footprint.size() != mask.size()) return filled;
+MaskHoles FindMaskHoles(const cv::Mat1b& mask, double max_hole_fraction) {
+  MaskHoles holes;
+  holes.size = mask.size();
+  const cv::Rect image(0, 0, mask.cols, mask.rows);
+  const cv::Rect box = cv::boundingRect(mask);
+  if (box.area() == 0) return holes;
   const double max_hole = max_hole_fraction * static_cast<double>(cv::countNonZero(mask));
+  // On the mask's bounding box, one pixel wider: the same contours.
+  const cv::Rect padded = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & image;
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Vec4i> hierarchy;
-  cv::findContours(mask.clone(), contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
+  cv::findContours(mask(padded).clone(), contours, hierarchy, cv::RETR_CCOMP,
+                   cv::CHAIN_APPROX_SIMPLE);
   for (size_t i = 0; i < contours.size(); ++i) {
     if (hierarchy[i][3] < 0) continue;  // an outer boundary, not a hole
-    const cv::Rect box = cv::boundingRect(contours[i]);
-    cv::Mat1b hole = cv::Mat1b::zeros(box.size());
+    const cv::Rect local = cv::boundingRect(contours[i]);
+    cv::Mat1b hole = cv::Mat1b::zeros(local.size());
     cv::drawContours(hole, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED,
-                     cv::LINE_8, cv::noArray(), 0, -box.tl());
+                     cv::LINE_8, cv::noArray(), 0, -local.tl());
+    const cv::Rect at = local + padded.tl();
+    long long inside = 0;
+    for (int y = 0; y < at.height; ++y)
+      for (int x = 0; x < at.width; ++x)
+        if (hole(y, x) && !mask(at.y + y, at.x + x)) ++inside;
+    if (inside == 0 || inside > max_hole) continue;
+    holes.boxes.push_back(at);
+    holes.pixels.push_back(hole);
+  }
+  return holes;
+}
+
+cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const MaskHoles& holes,
+                             const cv::Mat1b& footprint, double min_fraction) {
+  cv::Mat1b filled = mask.clone();
+  if (footprint.size() != mask.size() || holes.size != mask.size()) return filled;
+  for (size_t i = 0; i < holes.boxes.size(); ++i) {
+    const cv::Rect& box = holes.boxes[i];
+    const cv::Mat1b& hole = holes.pixels[i];
     long long inside = 0, covered = 0;
     for (int y = 0; y < box.height; ++y)
       for (int x = 0; x < box.width; ++x) {
@@ -315,14 +339,16 @@ cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const cv::Mat1b& footprint,
         ++inside;
         if (footprint(box.y + y, box.x + x)) ++covered;
       }
-    if (inside == 0 || inside > max_hole ||
-        covered < min_fraction * static_cast<double>(inside))
-      continue;
-    for (int y = 0; y < box.height; ++y)
-      for (int x = 0; x < box.width; ++x)
-        if (hole(y, x)) filled(box.y + y, box.x + x) = 255;
+    if (inside == 0 || covered < min_fraction * static_cast<double>(inside)) continue;
+    filled(box).setTo(255, hole);
   }
   return filled;
+}
+
+cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const cv::Mat1b& footprint,
+                             double min_fraction, double max_hole_fraction) {
+  return FillHolesCoveredBy(mask, FindMaskHoles(mask, max_hole_fraction), footprint,
+                            min_fraction);
 }
 
 cv::Mat1b ClipMaskToCoverage(const cv::Mat1b& mask, const PixelRays& rays,
@@ -378,25 +404,32 @@ std::vector<int> PointsNearMask(const std::vector<Eigen::Vector3d>& points_in_li
                                 double tolerance_px, const Eigen::Vector2d& offset_px) {
   std::vector<int> kept;
   if (mask.empty()) return kept;
-  const int pad = static_cast<int>(std::ceil(std::max(0.0, tolerance_px))) + 1;
-  const cv::Rect box = cv::boundingRect(mask);
-  if (box.area() == 0) return kept;
-  const cv::Rect area =
-      cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
-      cv::Rect(0, 0, mask.cols, mask.rows);
-  // Distance (pixels) of each pixel of `area` to the nearest mask pixel.
-  cv::Mat1b outside = mask(area) == 0;
-  cv::Mat1f distance;
-  cv::distanceTransform(outside, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const int reach = static_cast<int>(std::floor(std::max(0.0, tolerance_px)));
+  const double reach2 = tolerance_px * tolerance_px;
+  // A mask pixel within `tolerance_px` (centre to centre) of (x, y)?
+  auto near_mask = [&](int x, int y) {
+    if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask(y, x)) return true;
+    for (int dy = -reach; dy <= reach; ++dy) {
+      const int yy = y + dy;
+      if (yy < 0 || yy >= mask.rows) continue;
+      const unsigned char* row = mask.ptr<unsigned char>(yy);
+      for (int dx = -reach; dx <= reach; ++dx) {
+        const int xx = x + dx;
+        if (xx < 0 || xx >= mask.cols || !row[xx]) continue;
+        if (dx * dx + dy * dy <= reach2) return true;
+      }
+    }
+    return false;
+  };
   for (int i : indices) {
     const Eigen::Vector3d p = cam_from_lidar * points_in_lidar[i];
     Eigen::Vector2d uv;
     if (!(p.norm() > 1e-9) || !camera.Project(p, &uv)) continue;
     uv += offset_px;
-    const int x = static_cast<int>(std::lround(uv.x())) - area.x;
-    const int y = static_cast<int>(std::lround(uv.y())) - area.y;
-    if (x < 0 || y < 0 || x >= area.width || y >= area.height) continue;
-    if (distance(y, x) <= tolerance_px) kept.push_back(i);
+    if (!uv.allFinite() || std::abs(uv.x()) > 1e7 || std::abs(uv.y()) > 1e7) continue;
+    const int x = static_cast<int>(std::lround(uv.x()));
+    const int y = static_cast<int>(std::lround(uv.y()));
+    if (near_mask(x, y)) kept.push_back(i);
   }
   return kept;
 }

@@ -131,6 +131,18 @@ void LimitCoverageToRegionRings(const LidarRegion& region, const cv::Mat1b& mask
 cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const cv::Mat1b& footprint,
                              double min_fraction = 0.5, double max_hole_fraction = 0.01);
 
+// The holes of `mask` of at most `max_hole_fraction` of its area (each as
+// its box and its pixels there), for FillHolesCoveredBy: they depend on the
+// mask alone, found once.
+struct MaskHoles {
+  cv::Size size;
+  std::vector<cv::Rect> boxes;
+  std::vector<cv::Mat1b> pixels;  // 255 inside the hole (its islands included)
+};
+MaskHoles FindMaskHoles(const cv::Mat1b& mask, double max_hole_fraction = 0.01);
+cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const MaskHoles& holes,
+                             const cv::Mat1b& footprint, double min_fraction = 0.5);
+
 // mask ∩ { pixels whose ray from the camera centre meets `plane` (lidar
 // frame) in front of the camera at a point X with coverage.Contains(X) }.
 // `removed` (optional) gets the number of mask pixels taken out.

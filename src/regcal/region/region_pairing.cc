@@ -457,10 +457,17 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
       const RegionMatch& most = *std::max_element(
           candidates[m].begin(), candidates[m].end(),
           [](const RegionMatch& a, const RegionMatch& b) { return a.mask_covered < b.mask_covered; });
-      result.rejected_masks.push_back(
-          {static_cast<int>(m), "mostly outside what the lidar saw of any nearby segment (at best " +
-                                    Percent(most.mask_covered) + " covered, by " +
-                                    segment_name(most.segment) + ")"});
+      if (options.min_mask_covered > 0.0 && most.mask_covered < options.min_mask_covered) {
+        result.rejected_masks.push_back(
+            {static_cast<int>(m), "mostly outside what the lidar saw of any nearby segment (at "
+                                  "best " + Percent(most.mask_covered) + " covered, by " +
+                                      segment_name(most.segment) + ")"});
+      } else {
+        result.rejected_masks.push_back(
+            {static_cast<int>(m), "no nearby segment overlaps it, even shifted within the "
+                                  "search radius (the nearest: " + segment_name(most.segment) +
+                                      "): the lidar did not see this surface as a plane"});
+      }
     } else if (best_iou < options.min_iou) {
       result.rejected_masks.push_back(
           {static_cast<int>(m), "no segment matches it well (best " + segment_name(best.segment) +

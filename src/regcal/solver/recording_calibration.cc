@@ -181,19 +181,21 @@ cv::Mat1b ShiftedImage(const cv::Mat1b& image, const Eigen::Vector2d& offset) {
   return out;
 }
 
-// MeshFromPoints of a subset of one segment's points, the last subset of
-// each segment kept: from round to round the points a pair keeps mostly stay
-// the same.
+// MeshFromPoints of a subset of one segment's points, the last few subsets
+// of each segment kept: from round to round the points a pair keeps mostly
+// stay the same (or alternate between the pairing's shifted pose and the
+// solved one).
 class SubsetMeshes {
  public:
   LidarRegion Mesh(const std::string& name, const LidarRegion& whole,
                    const std::vector<int>& subset, const MeshingOptions& meshing) {
-    auto it = last_.find(whole.name);
-    if (it != last_.end() && it->second.first == subset) {
-      LidarRegion region = it->second.second;
-      region.name = name;
-      return region;
-    }
+    auto& kept = last_[whole.name];
+    for (const auto& [indices, mesh] : kept)
+      if (indices == subset) {
+        LidarRegion region = mesh;
+        region.name = name;
+        return region;
+      }
     std::vector<Eigen::Vector3d> points;
     std::vector<int> rings;
     points.reserve(subset.size());
@@ -202,12 +204,13 @@ class SubsetMeshes {
       if (!whole.rings.empty()) rings.push_back(whole.rings[i]);
     }
     LidarRegion region = MeshFromPoints(name, points, rings, meshing);
-    last_[whole.name] = {subset, region};
+    kept.emplace_back(subset, region);
+    if (kept.size() > 4) kept.erase(kept.begin());
     return region;
   }
 
  private:
-  std::map<std::string, std::pair<std::vector<int>, LidarRegion>> last_;
+  std::map<std::string, std::vector<std::pair<std::vector<int>, LidarRegion>>> last_;
 };
 
 struct FrameSegments {
@@ -218,6 +221,9 @@ struct FrameSegments {
   SweepByAzimuth sweep;
   PairingMasks pairing_masks;  // the frame's masks, prepared once
   mutable SubsetMeshes seen_meshes, near_meshes;
+  mutable std::map<int, MaskHoles> mask_holes;  // by mask index, found once
+  // (mask, segment) pairs left out for disagreeing after a solve.
+  std::set<std::pair<int, int>> excluded;
 };
 
 // The region pairs of every frame at `pose`: pairing, then clipping both
@@ -257,6 +263,13 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
     for (const RegionMatch& match : result.pairs) {
       const LidarRegion& whole = fs.regions[match.segment];
       const std::string& mask_name = frames[f].mask_names[match.mask];
+      if (!fixed && fs.excluded.count({match.mask, match.segment})) {
+        out.rejected_masks.push_back(
+            {static_cast<int>(f), mask_name,
+             "paired with " + whole.name + ", left out: their regions overlapped badly at a "
+             "solved pose (max_pair_delta_percent)"});
+        continue;
+      }
       // Lidar side: the points that project into the image.
       // (Pairs kept from an earlier round are clipped at `pose` itself: their
       // shift was measured at the pose before.)
@@ -282,8 +295,12 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       // a road) belong to the surface.
       cv::Mat1b footprint = ProjectedFootprint(camera, pose, pair.lidar, 1);
       if (offset.norm() > 0.5) footprint = ShiftedImage(footprint, offset);
+      auto holes = fs.mask_holes.find(match.mask);
+      if (holes == fs.mask_holes.end())
+        holes = fs.mask_holes.emplace(match.mask, FindMaskHoles(frames[f].masks[match.mask], 0.01))
+                    .first;
       const cv::Mat1b mask =
-          FillHolesCoveredBy(frames[f].masks[match.mask], footprint, 0.5, 0.01);
+          FillHolesCoveredBy(frames[f].masks[match.mask], holes->second, footprint, 0.5);
       // Lidar side again, once the pose is near: only the part of the
       // segment its mask describes (PointsNearMask).
       if (clip_masks && options.segment_to_mask_tolerance_px > 0) {
@@ -607,13 +624,42 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     last_move_m = moved_m;
     pose = attempt.cam_from_lidar;
     report = attempt;
+    // Pairs whose regions still overlap badly at the answer (clipped masks,
+    // so the pose is near) do not describe one surface: left out from the
+    // next round on, while enough pairs remain.
+    bool excluded_any = false;
+    if (clip_masks && options.max_pair_delta_percent > 0) {
+      std::vector<std::pair<size_t, double>> bad;
+      size_t i = 0;
+      for (size_t f = 0; f < pairs.frames.size(); ++f)
+        for (const RegionPair& rp : pairs.frames[f].regions) {
+          const double d = PairDeltaPercent(camera, pose, rp);
+          if (d > options.max_pair_delta_percent) bad.emplace_back(i, d);
+          ++i;
+        }
+      if (!bad.empty() &&
+          static_cast<int>(pairs.pairs.size() - bad.size()) >= options.min_pairs) {
+        for (const auto& [index, d] : bad) {
+          const RecordingPair& rp = pairs.pairs[index];
+          segmented[rp.frame].excluded.insert({rp.match.mask, rp.match.segment});
+          out.report.warnings.push_back(
+              "round " + std::to_string(round + 1) + ": pair " + rp.mask + "~" + rp.segment +
+              " left out: its regions overlap " + std::to_string(static_cast<int>(d)) +
+              "% apart at the solved pose (more than " +
+              std::to_string(static_cast<int>(options.max_pair_delta_percent)) +
+              "%): not one surface");
+        }
+        excluded_any = true;
+      }
+    }
     current = std::move(pairs);
     solved = true;
     out.rounds = round + 1;
     candidates.push_back({pose, report, keys});
-    if (same_pairs && moved_deg < options.converged_rotation_deg &&
+    if (!excluded_any && same_pairs && moved_deg < options.converged_rotation_deg &&
         moved_m < options.converged_translation_m)
       break;
+    if (excluded_any) same_pairs_rounds = 0;
     radius = std::max(options.pairing.search_radius_px, 0.5 * radius);
   }
 

@@ -72,6 +72,10 @@ struct RecordingOptions {
   // From the third round on, a segment's points farther than this (pixels)
   // from its mask are left out of the pair (PointsNearMask); 0 keeps them.
   double segment_to_mask_tolerance_px = 10.0;
+  // From the third round on, a pair whose region overlap error (delta, SPEC)
+  // at the solved pose exceeds this (percent) is left out of the next rounds
+  // while at least min_pairs remain; 0 keeps every pair.
+  double max_pair_delta_percent = 40.0;
   // Pairs whose mask keeps fewer pixels after clipping are left out.
   long long min_clipped_mask_pixels = 300;
 };

@@ -6,6 +6,7 @@
 #include "regcal/solver/recording_calibration.h"
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <random>
 
@@ -127,6 +128,67 @@ TEST(RecordingCalibration, JointFramesOfOneRigBeatEachFrameAlone) {
             << " m\n";
   EXPECT_LT(Median(joint_rotation), 0.75 * Median(single_rotation));
   EXPECT_LT(Median(joint_translation), 0.75 * Median(single_translation));
+}
+
+TEST(RecordingCalibration, APairThatDisagreesIsLeftOut) {
+  // One mask of the right shape in the wrong place (a segmenter's mask of a
+  // look-alike surface beside the right one): at the start, several degrees
+  // off, the pairing's shift matches it to the segment, but at the pose the
+  // other pairs give, their regions overlap badly. It is left out, named in
+  // a warning, and the answer is as good as with the right mask dropped.
+  SetWarningsEnabled(false);
+  int left_out = 0, seeds = 0;
+  std::vector<double> rotation_kept, rotation_default;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const SynthScene scene = GenerateSynthScene(RecordingScene(seed));
+    RecordingFrame frame = AsRecording(scene, seed);
+    size_t moved = 0;
+    for (size_t m = 1; m < frame.masks.size(); ++m)
+      if (cv::countNonZero(frame.masks[m]) > cv::countNonZero(frame.masks[moved])) moved = m;
+    // Moved sideways by half its equivalent radius.
+    const double radius = std::sqrt(cv::countNonZero(frame.masks[moved]) / 3.14159);
+    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 0.5 * radius, 0, 1, 0);
+    cv::Mat1b mask;
+    cv::warpAffine(frame.masks[moved], mask, shift, frame.masks[moved].size(), cv::INTER_NEAREST);
+    frame.masks[moved] = mask;
+    // At the answer the right pairs overlap within ~12 % here (delta), the
+    // moved one by 18-27 %: the threshold between them (the default, 40 %,
+    // is set for real masks and sparse rings).
+    RecordingOptions keep_all, leave_out;
+    keep_all.max_pair_delta_percent = 0.0;
+    leave_out.max_pair_delta_percent = 20.0;
+    RecordingCalibration kept, by_default;
+    try {
+      kept = CalibrateRecording(scene.camera, {frame}, scene.initial_cam_from_lidar, keep_all);
+      by_default =
+          CalibrateRecording(scene.camera, {frame}, scene.initial_cam_from_lidar, leave_out);
+    } catch (const SolveError&) {
+      continue;
+    }
+    bool paired_at_all = false;
+    for (const RecordingPair& p : kept.pairs)
+      paired_at_all = paired_at_all || p.mask == frame.mask_names[moved];
+    if (!paired_at_all) continue;  // the pairing itself refused it: nothing to test
+    ++seeds;
+    bool named = false;
+    for (const std::string& w : by_default.report.warnings)
+      named = named || (w.find(frame.mask_names[moved]) != std::string::npos &&
+                        w.find("left out") != std::string::npos);
+    bool still_used = false;
+    for (const RecordingPair& p : by_default.pairs)
+      still_used = still_used || p.mask == frame.mask_names[moved];
+    if (named && !still_used) ++left_out;
+    rotation_kept.push_back(RotationErrorDeg(kept.report.cam_from_lidar, scene.cam_from_lidar));
+    rotation_default.push_back(
+        RotationErrorDeg(by_default.report.cam_from_lidar, scene.cam_from_lidar));
+  }
+  SetWarningsEnabled(true);
+  std::cout << "misplaced mask kept: median " << Median(rotation_kept) << " deg; left out: "
+            << Median(rotation_default) << " deg (" << left_out << " of " << seeds << ")\n";
+  ASSERT_GE(seeds, 3);
+  EXPECT_GE(left_out, seeds - 1);
+  EXPECT_LE(Median(rotation_default), Median(rotation_kept) + 0.02);
+  EXPECT_LE(Median(rotation_default), 0.4);
 }
 
 TEST(RecordingCalibration, BadInputGetsOneClearMessage) {

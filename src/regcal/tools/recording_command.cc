@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "regcal/core/error.h"
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "regcal/io/atomic_file.h"
@@ -40,8 +41,24 @@ void ReadMaskFolder(const std::string& folder, int width, int height,
     throw Error("masks folder '" + folder + "' holds no PNG file; give one PNG mask per " +
                 "segment (e.g. Segment Anything's output), nonzero = inside");
   }
-  for (const fs::path& file : files) {
-    cv::Mat1b mask = ReadMask(file.string(), 0, 0);
+  // Decoded in parallel (PNG decoding is most of a folder's reading time);
+  // the first failure in file order is reported.
+  std::vector<cv::Mat1b> decoded(files.size());
+  std::vector<std::string> failed(files.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(files.size())), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      try {
+        decoded[i] = ReadMask(files[i].string(), 0, 0);
+      } catch (const std::exception& e) {
+        failed[i] = e.what();
+        if (failed[i].empty()) failed[i] = "mask '" + files[i].string() + "' cannot be read";
+      }
+    }
+  });
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (!failed[i].empty()) throw Error(failed[i]);
+    const fs::path& file = files[i];
+    const cv::Mat1b& mask = decoded[i];
     if (mask.cols != width || mask.rows != height) {
       throw Error("mask '" + file.string() + "' is " + std::to_string(mask.cols) + "x" +
                   std::to_string(mask.rows) + " pixels but the image is " +
