@@ -229,19 +229,83 @@ void ResidualsAtTruth(const SynthOptions& synth, const MeshingOptions& meshing, 
 // the lidar's x, y and z axes in turn); then `draws` random starts: a rotation
 // by `angle` deg about a uniformly random axis and the camera centre moved
 // `distance` m in a uniformly random direction (seeded, reproducible).
+struct CalibAnythingFolder {
+  Camera camera;
+  Rigid3d reference;
+  std::vector<RecordingFrame> frames;
+};
+
+CalibAnythingFolder LoadCalibAnythingFolder(const std::string& folder) {
+  CalibAnythingFolder out;
+  const std::string calib = folder + "/calib.txt";
+  const cv::Mat3b image = DecodeImage(folder + "/calib.jpg");
+  out.camera = ReadCamera(calib, image.cols, image.rows);
+  out.reference = ReadCamFromLidar(calib);
+  out.frames.resize(1);
+  RecordingFrame& frame = out.frames[0];
+  frame.cloud_path = folder + "/calib.pcd";
+  frame.image_path = folder + "/calib.jpg";
+  frame.cloud = ReadPointCloud(frame.cloud_path);
+  ReadMaskFolder(folder + "/masks", out.camera.width, out.camera.height, &frame.mask_names,
+                 &frame.masks, nullptr);
+  return out;
+}
+
+// How much the frame says about the camera centre: starts at the reference
+// with the centre moved by d along one camera axis and held there (prior of
+// 1 mm), the rotation solved; the area-weighted overlap error (delta) and the
+// solver's cost at each answer. A frame that fixes the centre shows a clear
+// minimum at d = 0. Then the data alone (start prior 6 deg / 10 m) from the
+// reference.
+void RecordingProfile(const std::string& folder, const RecordingOptions& base) {
+  const CalibAnythingFolder data = LoadCalibAnythingFolder(folder);
+  std::printf("| camera axis | centre moved (m) | delta (%%) | cost | rotation error (deg) | pairs |\n"
+              "|---|---|---|---|---|---|\n");
+  const char* axes[3] = {"x (right)", "y (down)", "z (forward)"};
+  for (int axis = 0; axis < 3; ++axis)
+    for (double d = -0.3; d <= 0.3 + 1e-9; d += 0.1) {
+      // Centre c' = c + R^T e_axis d  <=>  t' = t - e_axis d.
+      Rigid3d start = data.reference;
+      start.translation[axis] -= d;
+      RecordingOptions options = base;
+      options.initial_translation_error_m = 0.001;
+      try {
+        const RecordingCalibration r = CalibrateRecording(data.camera, data.frames, start, options);
+        std::printf("| %s | %+.1f | %.2f | %.5f | %.3f | %zu |\n", axes[axis], d,
+                    r.delta_final_percent, r.report.solver.final_cost,
+                    RotationErrorDeg(r.report.cam_from_lidar, data.reference), r.pairs.size());
+      } catch (const Error& e) {
+        std::printf("| %s | %+.1f | refused: %s | | | |\n", axes[axis], d,
+                    std::string(e.what()).substr(0, 60).c_str());
+      }
+      std::fflush(stdout);
+    }
+  RecordingOptions options = base;
+  options.initial_translation_error_m = 10.0;
+  try {
+    const RecordingCalibration r =
+        CalibrateRecording(data.camera, data.frames, data.reference, options);
+    const Rigid3d& answer = r.report.cam_from_lidar;
+    const Eigen::Vector3d dc = data.reference.rotation * (answer.TargetOriginInSource() -
+                                                          data.reference.TargetOriginInSource());
+    std::printf("\nfrom the reference with a 10 m translation prior: %.3f deg, %.3f m "
+                "(camera-frame centre error %+.3f, %+.3f, %+.3f m), reported std dev %.3f, %.3f, "
+                "%.3f m\n",
+                RotationErrorDeg(answer, data.reference), TranslationError(answer, data.reference),
+                dc.x(), dc.y(), dc.z(), r.report.std_translation_m.x(),
+                r.report.std_translation_m.y(), r.report.std_translation_m.z());
+  } catch (const Error& e) {
+    std::printf("\nfrom the reference with a 10 m translation prior: refused: %s\n", e.what());
+  }
+}
+
 void RecordingExperiment(const std::string& folder, int draws, double angle_deg,
                          double distance_m, unsigned seed, const RecordingOptions& options,
                          bool per_draw) {
-  const std::string calib = folder + "/calib.txt";
-  const cv::Mat3b image = DecodeImage(folder + "/calib.jpg");
-  const Camera camera = ReadCamera(calib, image.cols, image.rows);
-  const Rigid3d reference = ReadCamFromLidar(calib);
-  std::vector<RecordingFrame> frames(1);
-  frames[0].cloud_path = folder + "/calib.pcd";
-  frames[0].image_path = folder + "/calib.jpg";
-  frames[0].cloud = ReadPointCloud(frames[0].cloud_path);
-  ReadMaskFolder(folder + "/masks", camera.width, camera.height, &frames[0].mask_names,
-                 &frames[0].masks, nullptr);
+  const CalibAnythingFolder data = LoadCalibAnythingFolder(folder);
+  const Camera& camera = data.camera;
+  const Rigid3d& reference = data.reference;
+  const std::vector<RecordingFrame>& frames = data.frames;
   const double a = angle_deg * kPi / 180.0;
   std::vector<Rigid3d> starts;
   {
@@ -380,6 +444,8 @@ int main(int argc, char** argv) {
   rec->add_option("--rounds", rec_options.max_rounds);
   rec->add_option("--segment-to-mask", rec_options.segment_to_mask_tolerance_px, "px, 0: off");
   rec->add_option("--max-pair-delta", rec_options.max_pair_delta_percent, "percent, 0: off");
+  rec->add_option("--converged-rotation", rec_options.converged_rotation_deg, "deg");
+  rec->add_option("--converged-translation", rec_options.converged_translation_m, "m");
   rec->add_option("--seg-smoothness", rec_options.segmentation.smoothness_angle_deg, "deg");
   rec->add_option("--seg-max-rms", rec_options.segmentation.max_rms, "m");
   rec->add_option("--seg-seed-rms", rec_options.segmentation.max_seed_rms, "m");
@@ -389,12 +455,18 @@ int main(int argc, char** argv) {
   bool no_prior = false;
   rec->add_flag("--no-prior", no_prior);
   rec->add_flag("--per-draw", per_draw, "print each draw's pairs (stderr)");
+  bool profile = false;
+  rec->add_flag("--profile", profile,
+                "instead: the overlap error with the camera centre held off the reference");
   CLI11_PARSE(app, argc, argv);
   if (rec->parsed()) {
     rec_options.use_start_prior = !no_prior;
     rec_options.clip_lidar_limits_from_start = !late_limits;
     try {
-      RecordingExperiment(folder, draws, rec_angle, rec_distance, rec_seed, rec_options, per_draw);
+      if (profile)
+        RecordingProfile(folder, rec_options);
+      else
+        RecordingExperiment(folder, draws, rec_angle, rec_distance, rec_seed, rec_options, per_draw);
     } catch (const Error& e) {
       std::cerr << e.what() << "\n";
       return 1;

@@ -514,8 +514,8 @@ TEST_F(RecordingCli, BundledRealFrameFromThreeDegreesPerAxis) {
       Run({"eval", "--truth", data + "/calib.txt", "--calibration", out + "/calibration.json"});
   ASSERT_EQ(after.exit_code, 0) << after.err;
   EXPECT_NEAR(field(before.out, "rotation_error_deg"), 5.15, 0.01);
-  EXPECT_LT(field(after.out, "rotation_error_deg"), 1.0) << after.out;
-  EXPECT_LT(field(after.out, "translation_error_m"), 0.15) << after.out;
+  EXPECT_LT(field(after.out, "rotation_error_deg"), 0.75) << after.out;
+  EXPECT_LT(field(after.out, "translation_error_m"), 0.12) << after.out;
   // The road, the truck's rear and at least one more surface were used, and
   // the overlap over them is not worse than at the start.
   const std::string json = ReadFile(out + "/calibration.json");
