@@ -21,6 +21,7 @@
 #include <Eigen/Eigenvalues>
 #include <opencv2/core.hpp>
 
+#include "regcal/core/allocator.h"
 #include "regcal/core/error.h"
 #include "regcal/io/calibration_io.h"
 #include "regcal/io/camera_io.h"
@@ -387,6 +388,7 @@ void RecordingExperiment(const std::string& folder, int draws, double angle_deg,
 
 int main(int argc, char** argv) {
   using namespace regcal;
+  KeepImageBuffersInHeap();  // as the CLI does
   SetWarningsEnabled(false);
   CLI::App app{"regcal accuracy experiments on synthetic scenes"};
   app.require_subcommand(1);

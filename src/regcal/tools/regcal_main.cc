@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "regcal/core/allocator.h"
 #include "regcal/core/error.h"
 #include "regcal/io/atomic_file.h"
 #include "regcal/tools/commands.h"
@@ -14,6 +15,7 @@
 #include "regcal/tools/recording_command.h"
 
 int main(int argc, char** argv) {
+  regcal::KeepImageBuffersInHeap();
   // CLI11's PositiveNumber prints its range up to DBL_MAX on failure.
   const CLI::Validator kPositive(
       [](std::string& input) -> std::string {
