@@ -3,7 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <new>
+
+#include <sys/mman.h>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -15,10 +20,30 @@ namespace {
 
 }  // namespace
 
+namespace {
+
+// `bytes` zeroed, 2 MB aligned, advised to huge pages (Linux), freed with
+// free().
+std::shared_ptr<unsigned char> ZeroedHugeBlock(size_t bytes) {
+  constexpr size_t kHuge = size_t{2} << 20;
+  const size_t rounded = std::max(kHuge, (bytes + kHuge - 1) / kHuge * kHuge);
+  void* p = nullptr;
+  if (posix_memalign(&p, kHuge, rounded) != 0 || p == nullptr) throw std::bad_alloc();
+#if defined(MADV_HUGEPAGE)
+  madvise(p, rounded, MADV_HUGEPAGE);
+#endif
+  std::memset(p, 0, bytes);
+  return std::shared_ptr<unsigned char>(static_cast<unsigned char*>(p),
+                                        [](unsigned char* q) { std::free(q); });
+}
+
+}  // namespace
+
 PixelRays::PixelRays(const Camera& camera) : width_(camera.width), height_(camera.height) {
-  const size_t n = static_cast<size_t>(width_) * static_cast<size_t>(height_);
-  rays_.assign(n, Eigen::Vector3f::Zero());
-  valid_.assign(n, 0);
+  const size_t n = static_cast<size_t>(std::max(0, width_)) * static_cast<size_t>(std::max(0, height_));
+  block_ = ZeroedHugeBlock(n * (sizeof(Eigen::Vector3f) + 1));
+  rays_ = reinterpret_cast<Eigen::Vector3f*>(block_.get());
+  valid_ = block_.get() + n * sizeof(Eigen::Vector3f);
   // The model is unprojected on a grid of every kStep-th pixel (and the last
   // row and column); the pixels between take the bilinear blend of the four
   // grid rays around them, renormalised (the rays vary smoothly: the blend

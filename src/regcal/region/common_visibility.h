@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,8 +35,12 @@ class PixelRays {
 
  private:
   int width_ = 0, height_ = 0;
-  std::vector<Eigen::Vector3f> rays_;
-  std::vector<unsigned char> valid_;
+  // One block (in huge pages where the system offers them: a 1920x1200
+  // table is 30 MB, and faulting it in by 4 KB pages took longer than
+  // computing it): the rays, then one valid byte per pixel.
+  std::shared_ptr<unsigned char> block_;
+  Eigen::Vector3f* rays_ = nullptr;
+  unsigned char* valid_ = nullptr;
 };
 
 // Where the lidar could have measured a region's surface (SPEC §6): inside

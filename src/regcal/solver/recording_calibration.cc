@@ -8,6 +8,7 @@
 #include <set>
 #include <tuple>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "regcal/core/error.h"
@@ -678,13 +679,18 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
   {
     const auto final_keys = PairKeys(current.pairs);
     double best_delta = WeightedDelta(camera, pose, current.frames);
+    // (The candidates' overlaps in parallel: each only reads.)
+    std::vector<double> candidate_delta(candidates.size(), 1e300);
+    cv::parallel_for_(cv::Range(0, static_cast<int>(candidates.size())), [&](const cv::Range& r) {
+      for (int i = r.start; i < r.end; ++i)
+        if (candidates[i].keys == final_keys)
+          candidate_delta[i] = WeightedDelta(camera, candidates[i].pose, current.frames);
+    });
     const Candidate* best = nullptr;
-    for (const Candidate& c : candidates) {
-      if (c.keys != final_keys) continue;
-      const double d = WeightedDelta(camera, c.pose, current.frames);
-      if (d < best_delta - 1e-9) {
-        best_delta = d;
-        best = &c;
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (candidate_delta[i] < best_delta - 1e-9) {
+        best_delta = candidate_delta[i];
+        best = &candidates[i];
       }
     }
     if (best) {
