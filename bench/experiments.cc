@@ -260,8 +260,9 @@ CalibAnythingFolder LoadCalibAnythingFolder(const std::string& folder) {
 // reference.
 void RecordingProfile(const std::string& folder, const RecordingOptions& base) {
   const CalibAnythingFolder data = LoadCalibAnythingFolder(folder);
-  std::printf("| camera axis | centre moved (m) | delta (%%) | cost | rotation error (deg) | pairs |\n"
-              "|---|---|---|---|---|---|\n");
+  std::printf(
+      "| camera axis | centre moved (m) | delta (%%) | cost | rotation error (deg) | pairs |\n"
+      "|---|---|---|---|---|---|\n");
   const char* axes[3] = {"x (right)", "y (down)", "z (forward)"};
   for (int axis = 0; axis < 3; ++axis)
     for (double d = -0.3; d <= 0.3 + 1e-9; d += 0.1) {
@@ -289,12 +290,13 @@ void RecordingProfile(const std::string& folder, const RecordingOptions& base) {
     const Rigid3d& answer = r.report.cam_from_lidar;
     const Eigen::Vector3d dc = data.reference.rotation * (answer.TargetOriginInSource() -
                                                           data.reference.TargetOriginInSource());
-    std::printf("\nfrom the reference with a 10 m translation prior: %.3f deg, %.3f m "
-                "(camera-frame centre error %+.3f, %+.3f, %+.3f m), reported std dev %.3f, %.3f, "
-                "%.3f m\n",
-                RotationErrorDeg(answer, data.reference), TranslationError(answer, data.reference),
-                dc.x(), dc.y(), dc.z(), r.report.std_translation_m.x(),
-                r.report.std_translation_m.y(), r.report.std_translation_m.z());
+    std::printf(
+        "\nfrom the reference with a 10 m translation prior: %.3f deg, %.3f m "
+        "(camera-frame centre error %+.3f, %+.3f, %+.3f m), reported std dev %.3f, %.3f, "
+        "%.3f m\n",
+        RotationErrorDeg(answer, data.reference), TranslationError(answer, data.reference), dc.x(),
+        dc.y(), dc.z(), r.report.std_translation_m.x(), r.report.std_translation_m.y(),
+        r.report.std_translation_m.z());
   } catch (const Error& e) {
     std::printf("\nfrom the reference with a 10 m translation prior: refused: %s\n", e.what());
   }
@@ -468,7 +470,8 @@ int main(int argc, char** argv) {
       if (profile)
         RecordingProfile(folder, rec_options);
       else
-        RecordingExperiment(folder, draws, rec_angle, rec_distance, rec_seed, rec_options, per_draw);
+        RecordingExperiment(folder, draws, rec_angle, rec_distance, rec_seed, rec_options,
+                            per_draw);
     } catch (const Error& e) {
       std::cerr << e.what() << "\n";
       return 1;

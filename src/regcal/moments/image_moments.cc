@@ -78,8 +78,7 @@ NormalisedMask NormaliseMask(const cv::Mat1b& mask, const Camera& camera, int su
   // of its area), and would make the map large: at most ~2 M samples.
   const cv::Rect box = cv::boundingRect(mask);
   supersample = std::max(1, supersample);
-  while (supersample > 1 &&
-         static_cast<double>(box.area()) * supersample * supersample > 2.0e6)
+  while (supersample > 1 && static_cast<double>(box.area()) * supersample * supersample > 2.0e6)
     --supersample;
   double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
   auto include = [&](double u, double v) {

@@ -14,11 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 namespace regcal {
-namespace {
-
-
-
-}  // namespace
+namespace {}  // namespace
 
 namespace {
 
@@ -40,7 +36,8 @@ std::shared_ptr<unsigned char> ZeroedHugeBlock(size_t bytes) {
 }  // namespace
 
 PixelRays::PixelRays(const Camera& camera) : width_(camera.width), height_(camera.height) {
-  const size_t n = static_cast<size_t>(std::max(0, width_)) * static_cast<size_t>(std::max(0, height_));
+  const size_t n =
+      static_cast<size_t>(std::max(0, width_)) * static_cast<size_t>(std::max(0, height_));
   block_ = ZeroedHugeBlock(n * (sizeof(Eigen::Vector3f) + 1));
   rays_ = reinterpret_cast<Eigen::Vector3f*>(block_.get());
   valid_ = block_.get() + n * sizeof(Eigen::Vector3f);
@@ -56,38 +53,38 @@ PixelRays::PixelRays(const Camera& camera) : width_(camera.width), height_(camer
   std::vector<unsigned char> grid_valid(grid.size(), 0);
   // (Rows in parallel, each writing its own entries.)
   cv::parallel_for_(cv::Range(0, gh), [&](const cv::Range& grid_rows) {
-  for (int j = grid_rows.start; j < grid_rows.end; ++j)
-    for (int i = 0; i < gw; ++i) {
-      const double x = std::min(i * kStep, width_ - 1), y = std::min(j * kStep, height_ - 1);
-      Eigen::Vector3d ray;
-      if (!camera.Unproject(Eigen::Vector2d(x, y), &ray)) continue;
-      const double norm = ray.norm();
-      if (!(norm > 0.0) || !std::isfinite(norm)) continue;
-      // For a perspective model the ray is (x, y, 1), linear in the pixel
-      // away from the distortion: kept so, the blend is exact there.
-      grid[static_cast<size_t>(j) * gw + i] =
-          camera.IsPerspective() && ray.z() > 0 ? Eigen::Vector3d(ray / ray.z()) : ray / norm;
-      grid_valid[static_cast<size_t>(j) * gw + i] = 1;
-    }
+    for (int j = grid_rows.start; j < grid_rows.end; ++j)
+      for (int i = 0; i < gw; ++i) {
+        const double x = std::min(i * kStep, width_ - 1), y = std::min(j * kStep, height_ - 1);
+        Eigen::Vector3d ray;
+        if (!camera.Unproject(Eigen::Vector2d(x, y), &ray)) continue;
+        const double norm = ray.norm();
+        if (!(norm > 0.0) || !std::isfinite(norm)) continue;
+        // For a perspective model the ray is (x, y, 1), linear in the pixel
+        // away from the distortion: kept so, the blend is exact there.
+        grid[static_cast<size_t>(j) * gw + i] =
+            camera.IsPerspective() && ray.z() > 0 ? Eigen::Vector3d(ray / ray.z()) : ray / norm;
+        grid_valid[static_cast<size_t>(j) * gw + i] = 1;
+      }
   });
   cv::parallel_for_(cv::Range(0, height_), [&](const cv::Range& rows) {
-  for (int y = rows.start; y < rows.end; ++y) {
-    const int j = std::max(0, std::min(y / kStep, gh - 2));
-    const double y0 = j * kStep, y1 = std::min((j + 1) * kStep, height_ - 1);
-    const double fy = y1 > y0 ? (y - y0) / (y1 - y0) : 0.0;
-    for (int x = 0; x < width_; ++x) {
-      const int i = std::max(0, std::min(x / kStep, gw - 2));
-      const double x0 = i * kStep, x1 = std::min((i + 1) * kStep, width_ - 1);
-      const double fx = x1 > x0 ? (x - x0) / (x1 - x0) : 0.0;
-      const size_t a = static_cast<size_t>(j) * gw + i, b = a + 1, c = a + gw, d = c + 1;
-      if (!(grid_valid[a] && grid_valid[b] && grid_valid[c] && grid_valid[d])) continue;
-      const Eigen::Vector3d ray = (1 - fy) * ((1 - fx) * grid[a] + fx * grid[b]) +
-                                  fy * ((1 - fx) * grid[c] + fx * grid[d]);
-      const size_t k = static_cast<size_t>(y) * width_ + x;
-      rays_[k] = ray.normalized().cast<float>();
-      valid_[k] = 1;
+    for (int y = rows.start; y < rows.end; ++y) {
+      const int j = std::max(0, std::min(y / kStep, gh - 2));
+      const double y0 = j * kStep, y1 = std::min((j + 1) * kStep, height_ - 1);
+      const double fy = y1 > y0 ? (y - y0) / (y1 - y0) : 0.0;
+      for (int x = 0; x < width_; ++x) {
+        const int i = std::max(0, std::min(x / kStep, gw - 2));
+        const double x0 = i * kStep, x1 = std::min((i + 1) * kStep, width_ - 1);
+        const double fx = x1 > x0 ? (x - x0) / (x1 - x0) : 0.0;
+        const size_t a = static_cast<size_t>(j) * gw + i, b = a + 1, c = a + gw, d = c + 1;
+        if (!(grid_valid[a] && grid_valid[b] && grid_valid[c] && grid_valid[d])) continue;
+        const Eigen::Vector3d ray = (1 - fy) * ((1 - fx) * grid[a] + fx * grid[b]) +
+                                    fy * ((1 - fx) * grid[c] + fx * grid[d]);
+        const size_t k = static_cast<size_t>(y) * width_ + x;
+        rays_[k] = ray.normalized().cast<float>();
+        valid_[k] = 1;
+      }
     }
-  }
   });
 }
 
@@ -336,8 +333,8 @@ MaskHoles FindMaskHoles(const cv::Mat1b& mask, double max_hole_fraction) {
     if (hierarchy[i][3] < 0) continue;  // an outer boundary, not a hole
     const cv::Rect local = cv::boundingRect(contours[i]);
     cv::Mat1b hole = cv::Mat1b::zeros(local.size());
-    cv::drawContours(hole, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED,
-                     cv::LINE_8, cv::noArray(), 0, -local.tl());
+    cv::drawContours(hole, contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED, cv::LINE_8,
+                     cv::noArray(), 0, -local.tl());
     const cv::Rect at = local + padded.tl();
     long long inside = 0;
     for (int y = 0; y < at.height; ++y)
@@ -370,10 +367,9 @@ cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const MaskHoles& holes,
   return filled;
 }
 
-cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const cv::Mat1b& footprint,
-                             double min_fraction, double max_hole_fraction) {
-  return FillHolesCoveredBy(mask, FindMaskHoles(mask, max_hole_fraction), footprint,
-                            min_fraction);
+cv::Mat1b FillHolesCoveredBy(const cv::Mat1b& mask, const cv::Mat1b& footprint, double min_fraction,
+                             double max_hole_fraction) {
+  return FillHolesCoveredBy(mask, FindMaskHoles(mask, max_hole_fraction), footprint, min_fraction);
 }
 
 cv::Mat1b ClipMaskToCoverage(const cv::Mat1b& mask, const PixelRays& rays,

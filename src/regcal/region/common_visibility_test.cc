@@ -234,7 +234,7 @@ TEST(CommonVisibility, SegmentPartsBeyondTheirMaskAreLeftOut) {
   // Image rows of z = 1 m and z = 0 m: v = 299.5 - 500 z / 10.
   cv::Mat1b mask = cv::Mat1b::zeros(camera.height, camera.width);
   mask(cv::Rect(299, 249, 203, 51)).setTo(255);  // z in [0, 1] m, |y| <= 2 m
-  const double tolerance = 10.0;  // pixels, 0.2 m at 10 m
+  const double tolerance = 10.0;                 // pixels, 0.2 m at 10 m
   const std::vector<int> kept =
       PointsNearMask(points, all, camera, cam_from_lidar, mask, tolerance);
   int wrongly_kept = 0, wrongly_dropped = 0;
@@ -255,8 +255,8 @@ TEST(CommonVisibility, SegmentPartsBeyondTheirMaskAreLeftOut) {
   EXPECT_LT(kept.size(), all.size());
   // With the pairing's image shift, 25 px down (0.5 m at 10 m), only the
   // points from z = 0.5 m up land on the mask.
-  const std::vector<int> shifted = PointsNearMask(points, all, camera, cam_from_lidar, mask, 0.0,
-                                                  Eigen::Vector2d(0.0, 25.0));
+  const std::vector<int> shifted =
+      PointsNearMask(points, all, camera, cam_from_lidar, mask, 0.0, Eigen::Vector2d(0.0, 25.0));
   for (int i : shifted) EXPECT_GE(points[i].z(), 0.5 - 1e-6) << points[i].transpose();
   // An empty mask keeps nothing.
   EXPECT_TRUE(PointsNearMask(points, all, camera, cam_from_lidar,

@@ -342,23 +342,24 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   std::vector<std::vector<double>> iou(num_masks, std::vector<double>(num_segments, 0.0));
   auto score_all = [&](cv::Point2d centre, double deviation, bool near_common) {
     cv::parallel_for_(cv::Range(0, static_cast<int>(num_masks)), [&](const cv::Range& range) {
-    for (size_t m = static_cast<size_t>(range.start); m < static_cast<size_t>(range.end); ++m) {
-      candidates[m].clear();
-      std::fill(iou[m].begin(), iou[m].end(), 0.0);
-      if (!mask_usable[m]) continue;
-      const int reach_px = static_cast<int>(std::ceil(std::hypot(centre.x, centre.y) + deviation));
-      const cv::Rect reach(mask_box[m].x - reach_px, mask_box[m].y - reach_px,
-                           mask_box[m].width + 2 * reach_px, mask_box[m].height + 2 * reach_px);
-      for (size_t k = 0; k < num_segments; ++k) {
-        if (!segment_usable[k] || (reach & footprint[k].box).area() == 0) continue;
-        RegionMatch match;
-        if (!score(m, k, centre, deviation, near_common, &match)) continue;
-        // A mask mostly outside what the lidar saw of this surface cannot be
-        // compared with it (SPEC §6): its score counts only when covered.
-        iou[m][k] = match.mask_covered >= options.min_mask_covered ? match.iou : 0.0;
-        candidates[m].push_back(match);
+      for (size_t m = static_cast<size_t>(range.start); m < static_cast<size_t>(range.end); ++m) {
+        candidates[m].clear();
+        std::fill(iou[m].begin(), iou[m].end(), 0.0);
+        if (!mask_usable[m]) continue;
+        const int reach_px =
+            static_cast<int>(std::ceil(std::hypot(centre.x, centre.y) + deviation));
+        const cv::Rect reach(mask_box[m].x - reach_px, mask_box[m].y - reach_px,
+                             mask_box[m].width + 2 * reach_px, mask_box[m].height + 2 * reach_px);
+        for (size_t k = 0; k < num_segments; ++k) {
+          if (!segment_usable[k] || (reach & footprint[k].box).area() == 0) continue;
+          RegionMatch match;
+          if (!score(m, k, centre, deviation, near_common, &match)) continue;
+          // A mask mostly outside what the lidar saw of this surface cannot be
+          // compared with it (SPEC §6): its score counts only when covered.
+          iou[m][k] = match.mask_covered >= options.min_mask_covered ? match.iou : 0.0;
+          candidates[m].push_back(match);
+        }
       }
-    }
     });
   };
   score_all(cv::Point2d(0, 0), radius, false);
@@ -459,14 +460,16 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
           [](const RegionMatch& a, const RegionMatch& b) { return a.mask_covered < b.mask_covered; });
       if (options.min_mask_covered > 0.0 && most.mask_covered < options.min_mask_covered) {
         result.rejected_masks.push_back(
-            {static_cast<int>(m), "mostly outside what the lidar saw of any nearby segment (at "
-                                  "best " + Percent(most.mask_covered) + " covered, by " +
-                                      segment_name(most.segment) + ")"});
+            {static_cast<int>(m),
+             "mostly outside what the lidar saw of any nearby segment (at "
+             "best " +
+                 Percent(most.mask_covered) + " covered, by " + segment_name(most.segment) + ")"});
       } else {
-        result.rejected_masks.push_back(
-            {static_cast<int>(m), "no nearby segment overlaps it, even shifted within the "
-                                  "search radius (the nearest: " + segment_name(most.segment) +
-                                      "): the lidar did not see this surface as a plane"});
+        result.rejected_masks.push_back({static_cast<int>(m),
+                                         "no nearby segment overlaps it, even shifted within the "
+                                         "search radius (the nearest: " +
+                                             segment_name(most.segment) +
+                                             "): the lidar did not see this surface as a plane"});
       }
     } else if (best_iou < options.min_iou) {
       result.rejected_masks.push_back(

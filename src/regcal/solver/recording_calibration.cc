@@ -88,7 +88,8 @@ void CompleteSegmentBoundaries(const PointCloud& cloud, const ScanPattern& scan,
   };
   std::map<std::tuple<long long, long long, long long>, std::vector<int>> cloud_index;
   for (size_t i = 0; i < cloud.size(); ++i)
-    if (cloud.xyz[i].allFinite()) cloud_index[index_key(cloud.xyz[i])].push_back(static_cast<int>(i));
+    if (cloud.xyz[i].allFinite())
+      cloud_index[index_key(cloud.xyz[i])].push_back(static_cast<int>(i));
   for (size_t k : order) {
     CloudSegment& seg = (*segments)[k];
     for (int pass = 0; pass < passes; ++pass) {
@@ -265,10 +266,10 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       const LidarRegion& whole = fs.regions[match.segment];
       const std::string& mask_name = frames[f].mask_names[match.mask];
       if (!fixed && fs.excluded.count({match.mask, match.segment})) {
-        out.rejected_masks.push_back(
-            {static_cast<int>(f), mask_name,
-             "paired with " + whole.name + ", left out: their regions overlapped badly at a "
-             "solved pose (max_pair_delta_percent)"});
+        out.rejected_masks.push_back({static_cast<int>(f), mask_name,
+                                      "paired with " + whole.name +
+                                          ", left out: their regions overlapped badly at a "
+                                          "solved pose (max_pair_delta_percent)"});
         continue;
       }
       // Lidar side: the points that project into the image.
@@ -305,9 +306,8 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       // Lidar side again, once the pose is near: only the part of the
       // segment its mask describes (PointsNearMask).
       if (clip_masks && options.segment_to_mask_tolerance_px > 0) {
-        const std::vector<int> near = PointsNearMask(
-            whole.points, seen_local, camera, pose, mask, options.segment_to_mask_tolerance_px,
-            offset);
+        const std::vector<int> near = PointsNearMask(whole.points, seen_local, camera, pose, mask,
+                                                     options.segment_to_mask_tolerance_px, offset);
         if (near.size() < seen_local.size() &&
             static_cast<int>(near.size()) >= pairing.min_segment_points) {
           try {
@@ -498,8 +498,8 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     // Once two rounds have kept the same pairs and the pose moves little,
     // the pairs are kept and only clipped anew (pairing is half a round's
     // time, and pairs flickering at a threshold keep the rounds from settling).
-    const bool keep_pairs = round >= 3 && same_pairs_rounds >= 2 &&
-                            last_move_deg < 0.25 && last_move_m < 0.03;
+    const bool keep_pairs =
+        round >= 3 && same_pairs_rounds >= 2 && last_move_deg < 0.25 && last_move_m < 0.03;
     RoundPairs pairs = PairAndClip(camera, rays, frames, segmented, pose, pairing, options,
                                    keep_pairs ? &current.pairs : nullptr, clip_masks);
     if (keep_pairs) {
@@ -638,8 +638,7 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
           if (d > options.max_pair_delta_percent) bad.emplace_back(i, d);
           ++i;
         }
-      if (!bad.empty() &&
-          static_cast<int>(pairs.pairs.size() - bad.size()) >= options.min_pairs) {
+      if (!bad.empty() && static_cast<int>(pairs.pairs.size() - bad.size()) >= options.min_pairs) {
         for (const auto& [index, d] : bad) {
           const RecordingPair& rp = pairs.pairs[index];
           segmented[rp.frame].excluded.insert({rp.match.mask, rp.match.segment});

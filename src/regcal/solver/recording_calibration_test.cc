@@ -183,8 +183,9 @@ TEST(RecordingCalibration, APairThatDisagreesIsLeftOut) {
         RotationErrorDeg(by_default.report.cam_from_lidar, scene.cam_from_lidar));
   }
   SetWarningsEnabled(true);
-  std::cout << "misplaced mask kept: median " << Median(rotation_kept) << " deg; left out: "
-            << Median(rotation_default) << " deg (" << left_out << " of " << seeds << ")\n";
+  std::cout << "misplaced mask kept: median " << Median(rotation_kept)
+            << " deg; left out: " << Median(rotation_default) << " deg (" << left_out << " of "
+            << seeds << ")\n";
   ASSERT_GE(seeds, 3);
   EXPECT_GE(left_out, seeds - 1);
   EXPECT_LE(Median(rotation_default), Median(rotation_kept) + 0.02);
