@@ -265,7 +265,7 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
     for (const RegionMatch& match : result.pairs) {
       const LidarRegion& whole = fs.regions[match.segment];
       const std::string& mask_name = frames[f].mask_names[match.mask];
-      if (!fixed && fs.excluded.count({match.mask, match.segment})) {
+      if (fs.excluded.count({match.mask, match.segment})) {
         out.rejected_masks.push_back({static_cast<int>(f), mask_name,
                                       "paired with " + whole.name +
                                           ", left out: their regions overlapped badly at a "
@@ -489,7 +489,8 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     std::set<std::tuple<int, std::string, std::string>> keys;
   };
   std::vector<Candidate> candidates;
-  for (int round = 0; round < std::max(1, options.max_rounds); ++round) {
+  const int last_round = std::max(1, options.max_rounds);
+  for (int round = 0; round < last_round; ++round) {
     PairingOptions pairing = options.pairing;
     pairing.search_radius_px = radius;
     // Masks are clipped from the third round on, once two solves have
@@ -627,9 +628,10 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     report = attempt;
     // Pairs whose regions still overlap badly at the answer (clipped masks,
     // so the pose is near) do not describe one surface: left out from the
-    // next round on, while enough pairs remain.
+    // next round on, while enough pairs remain (not after the last round,
+    // whose answer is solved with its pairs).
     bool excluded_any = false;
-    if (clip_masks && options.max_pair_delta_percent > 0) {
+    if (clip_masks && round + 1 < last_round && options.max_pair_delta_percent > 0) {
       std::vector<std::pair<size_t, double>> bad;
       size_t i = 0;
       for (size_t f = 0; f < pairs.frames.size(); ++f)
