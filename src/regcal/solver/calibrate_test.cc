@@ -163,19 +163,37 @@ TEST(PerspectiveSolve, ReportsDeltaAndUncertainty) {
   EXPECT_LT(rot_err, 10 * rot_sigma + 1e-3);
 }
 
+// The scene of the pose-prior tests (exact meshes, 1 % of mask pixels
+// flipped) and its solve without a prior.
+struct PriorScene {
+  SynthOptions options;
+  SynthScene scene;
+  std::vector<Frame> frames;
+  SolveOptions plain;
+  CalibrationReport free;
+};
+PriorScene MakePriorScene() {
+  PriorScene p;
+  p.options = ExactMeshScene("pinhole");
+  p.options.seed = 4;
+  p.options.mask_noise.flip_percent = 1.0;
+  p.scene = GenerateSynthScene(p.options);
+  p.frames = FramesFromSynthScene(p.scene, {});
+  p.plain.compute_delta = false;
+  p.free = Calibrate(p.scene.camera, p.frames, p.scene.initial_cam_from_lidar, p.plain);
+  return p;
+}
+
 // The pose prior (SolveOptions::prior_*): a wide one changes nothing; a
 // tight one holds the pose at its centre whatever the regions say; one on a
 // direction the regions leave open holds that direction and shows it in the
 // reported uncertainty.
 TEST(PerspectiveSolve, PosePriorWideChangesNothingTightHolds) {
-  SynthOptions o = ExactMeshScene("pinhole");
-  o.seed = 4;
-  o.mask_noise.flip_percent = 1.0;
-  const SynthScene scene = GenerateSynthScene(o);
-  const auto frames = FramesFromSynthScene(scene, {});
-  SolveOptions plain;
-  plain.compute_delta = false;
-  const CalibrationReport free = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, plain);
+  const PriorScene p = MakePriorScene();
+  const SynthScene& scene = p.scene;
+  const std::vector<Frame>& frames = p.frames;
+  const SolveOptions& plain = p.plain;
+  const CalibrationReport& free = p.free;
 
   SolveOptions wide = plain;
   wide.prior_cam_from_lidar = scene.initial_cam_from_lidar;
@@ -205,14 +223,12 @@ TEST(PerspectiveSolve, PosePriorShowsInTheUncertainty) {
   // The reported covariance includes the prior: a prior on the camera centre
   // ten times tighter than what the regions give brings the reported
   // standard deviation down to about the prior's; a wide one leaves it.
-  SynthOptions o = ExactMeshScene("pinhole");
-  o.seed = 4;
-  o.mask_noise.flip_percent = 1.0;
-  const SynthScene scene = GenerateSynthScene(o);
-  const auto frames = FramesFromSynthScene(scene, {});
-  SolveOptions plain;
-  plain.compute_delta = false;
-  const CalibrationReport free = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, plain);
+  const PriorScene p = MakePriorScene();
+  const SynthOptions& o = p.options;
+  const SynthScene& scene = p.scene;
+  const std::vector<Frame>& frames = p.frames;
+  const SolveOptions& plain = p.plain;
+  const CalibrationReport& free = p.free;
   const double sigma = free.std_translation_m.norm();
   ASSERT_GT(sigma, 0.0);
   SolveOptions prior = plain;

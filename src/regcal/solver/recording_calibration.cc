@@ -41,14 +41,16 @@ double RotationDeg(const Rigid3d& a, const Rigid3d& b) {
   return a.rotation.angularDistance(b.rotation) * 180.0 / kPi;
 }
 
-LidarRegion MeshPoints(const std::string& name, const PointCloud& cloud,
-                       const std::vector<int>& indices, const MeshingOptions& meshing) {
+// MeshFromPoints of points[indices] (with their rings, when given).
+LidarRegion MeshPoints(const std::string& name, const std::vector<Eigen::Vector3d>& all_points,
+                       const std::vector<int>& all_rings, const std::vector<int>& indices,
+                       const MeshingOptions& meshing) {
   std::vector<Eigen::Vector3d> points;
   std::vector<int> rings;
   points.reserve(indices.size());
   for (int i : indices) {
-    points.push_back(cloud.xyz[i]);
-    if (!cloud.ring.empty()) rings.push_back(cloud.ring[i]);
+    points.push_back(all_points[i]);
+    if (!all_rings.empty()) rings.push_back(all_rings[i]);
   }
   return MeshFromPoints(name, points, rings, meshing);
 }
@@ -198,14 +200,7 @@ class SubsetMeshes {
         region.name = name;
         return region;
       }
-    std::vector<Eigen::Vector3d> points;
-    std::vector<int> rings;
-    points.reserve(subset.size());
-    for (int i : subset) {
-      points.push_back(whole.points[i]);
-      if (!whole.rings.empty()) rings.push_back(whole.rings[i]);
-    }
-    LidarRegion region = MeshFromPoints(name, points, rings, meshing);
+    LidarRegion region = MeshPoints(name, whole.points, whole.rings, subset, meshing);
     kept.emplace_back(subset, region);
     if (kept.size() > 4) kept.erase(kept.begin());
     return region;
@@ -440,7 +435,8 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
         }
       }
       try {
-        fs.regions.push_back(MeshPoints(name, frame.cloud, fs.segments[k].indices, fs.meshing));
+        fs.regions.push_back(MeshPoints(name, frame.cloud.xyz, frame.cloud.ring,
+                                        fs.segments[k].indices, fs.meshing));
         fs.segment_of_region.push_back(static_cast<int>(k));
       } catch (const Error& e) {
         out.rejected_segments.push_back({static_cast<int>(f), name, e.what()});
