@@ -125,8 +125,9 @@ Camera ReadCalibAnything(const std::string& text, const std::string& path, int w
   return camera;
 }
 
-// Rectified camera `kitti.camera` of a KITTI calibration file: a pinhole
-// without distortion; the size from S_rect_0i, else as for calib.txt.
+// Camera `kitti.camera` of a KITTI calibration file: a pinhole, without
+// distortion when rectified; the size from S_rect_0i (S_0i), else as for
+// calib.txt.
 Camera ReadKittiPinhole(const std::string& path, int width_hint, int height_hint,
                         const KittiOptions& kitti) {
   const KittiCamera k = ReadKittiCamera(path, kitti);
@@ -136,7 +137,7 @@ Camera ReadKittiPinhole(const std::string& path, int width_hint, int height_hint
   Camera camera;
   try {
     camera = Camera::Pinhole(size.width, size.height, k.projection.fx, k.projection.fy,
-                             k.projection.cx, k.projection.cy, {});
+                             k.projection.cx, k.projection.cy, k.distortion);
   } catch (const Error& e) {
     throw Error("KITTI calibration file '" + path + "': " + e.what());
   }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <utility>
 
 #include "regcal/core/error.h"
 #include "regcal/io/atomic_file.h"
@@ -34,21 +35,43 @@ void ForEachContentLine(const std::string& text, Visit&& visit) {
   }
 }
 
+bool IsName(const std::string& word) {
+  if (word.empty() || !(std::isalpha(static_cast<unsigned char>(word[0])) || word[0] == '_'))
+    return false;
+  for (const char c : word) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  }
+  return true;
+}
+
+// Where the key of `line` ends and where its values start; npos when the line
+// has no key under `separator`.
+std::pair<size_t, size_t> SplitKey(const std::string& line, KeySeparator separator) {
+  const size_t colon = line.find(':');
+  if (colon != std::string::npos) return {colon, colon + 1};
+  if (separator == KeySeparator::kColonOrBlank) {
+    const size_t blank = line.find_first_of(" \t");
+    if (blank != std::string::npos && IsName(line.substr(0, blank))) return {blank, blank + 1};
+  }
+  return {std::string::npos, std::string::npos};
+}
+
 }  // namespace
 
-KeyedLines ParseKeyedLines(const std::string& text, const std::string& what) {
+KeyedLines ParseKeyedLines(const std::string& text, const std::string& what,
+                           KeySeparator separator) {
   KeyedLines lines;
   ForEachContentLine(text, [&](int line_number, const std::string& line) {
-    const size_t colon = line.find(':');
-    if (colon == std::string::npos) {
+    const auto [key_end, values_start] = SplitKey(line, separator);
+    if (key_end == std::string::npos) {
       throw Error(what + ", line " + std::to_string(line_number) +
                   ": expected 'KEY: numbers', got '" + line.substr(0, 40) + "'");
     }
-    const std::string key = TrimRight(line.substr(0, colon));
+    const std::string key = TrimRight(line.substr(0, key_end));
     if (lines.count(key) > 0) {
       throw Error(what + " has two '" + key + ":' lines; keep one");
     }
-    lines[key] = KeyedLine{line_number, line.substr(colon + 1)};
+    lines[key] = KeyedLine{line_number, line.substr(values_start)};
   });
   return lines;
 }
@@ -80,11 +103,11 @@ std::map<std::string, std::vector<double>> ParseKeyedNumberLines(const std::stri
   return numbers;
 }
 
-std::set<std::string> KeysOfLines(const std::string& text) {
+std::set<std::string> KeysOfLines(const std::string& text, KeySeparator separator) {
   std::set<std::string> keys;
   ForEachContentLine(text, [&](int, const std::string& line) {
-    const size_t colon = line.find(':');
-    if (colon != std::string::npos) keys.insert(TrimRight(line.substr(0, colon)));
+    const size_t key_end = SplitKey(line, separator).first;
+    if (key_end != std::string::npos) keys.insert(TrimRight(line.substr(0, key_end)));
   });
   return keys;
 }

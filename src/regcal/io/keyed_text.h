@@ -19,10 +19,16 @@ struct KeyedLine {
 };
 using KeyedLines = std::map<std::string, KeyedLine>;
 
+// How a line's key ends: at its first ':' only, or also at the first blank
+// of a line without ':' whose first word is a name (KITTI's tracking
+// benchmark writes "R_rect v..." and "Tr_velo_cam v..." beside "P2: v...").
+enum class KeySeparator { kColon, kColonOrBlank };
+
 // The "KEY: values" lines of `text`, by key; blank lines and '#' comments are
 // skipped. `what` names the document in messages ("KITTI calibration file
-// 'x'"). Throws regcal::Error on a line without ':' and on a key given twice.
-KeyedLines ParseKeyedLines(const std::string& text, const std::string& what);
+// 'x'"). Throws regcal::Error on a line without a key and on a key given twice.
+KeyedLines ParseKeyedLines(const std::string& text, const std::string& what,
+                           KeySeparator separator = KeySeparator::kColon);
 
 // The numbers of `line` (key `key`), every one finite; throws naming the line
 // and the token otherwise.
@@ -33,9 +39,10 @@ std::vector<double> KeyedNumbers(const KeyedLine& line, const std::string& key,
 std::map<std::string, std::vector<double>> ParseKeyedNumberLines(const std::string& text,
                                                                  const std::string& what);
 
-// The keys of the lines of `text` that have a ':' (never throws): enough to
+// The keys of the lines of `text` that have one (never throws): enough to
 // recognise a format.
-std::set<std::string> KeysOfLines(const std::string& text);
+std::set<std::string> KeysOfLines(const std::string& text,
+                                  KeySeparator separator = KeySeparator::kColon);
 
 // The whole file; throws regcal::Error naming it (as `what`) when it is
 // missing, unreadable or larger than `max_bytes`.

@@ -51,8 +51,8 @@ KittiFile LoadKittiFile(const std::string& path) {
   file.path = path;
   file.what = "KITTI calibration file '" + path + "'";
   const std::string text = ReadSmallTextFile(path, "KITTI calibration file", kMaxKittiFileBytes);
-  file.lines = ParseKeyedLines(text, file.what);
-  file.kind = KindOfKeys(KeysOfLines(text));
+  file.lines = ParseKeyedLines(text, file.what, KeySeparator::kColonOrBlank);
+  file.kind = KindOfKeys(KeysOfLines(text, KeySeparator::kColonOrBlank));
   if (file.kind == KittiKind::kNone) {
     throw Error(file.what + " holds none of KITTI's calibration lines (P0..P3 and Tr, " +
                 "P_rect_0i and R_rect_00, or R and T); give KITTI's calib.txt, " + kCamToCamName +
@@ -112,12 +112,16 @@ std::string ProjectionKey(const KittiFile& file, int camera) {
   return (file.kind == KittiKind::kRawCamToCam ? "P_rect_0" : "P") + CameraDigit(camera);
 }
 
-// P_i of camera `camera`, which the file must hold.
-Matrix34d Projection(const KittiFile& file, int camera) {
+void RequireCameraIndex(int camera) {
   if (camera < 0 || camera > 3) {
     throw Error("KITTI has no camera " + std::to_string(camera) + "; choose 0..3 (2 is the " +
                 "left colour camera, 3 the right one, 0 and 1 the grey ones)");
   }
+}
+
+// P_i of camera `camera`, which the file must hold.
+Matrix34d Projection(const KittiFile& file, int camera) {
+  RequireCameraIndex(camera);
   const std::string key = ProjectionKey(file, camera);
   if (file.lines.count(key) == 0) {
     std::string held;
@@ -151,19 +155,28 @@ KittiFile Sibling(const KittiFile& file, const char* name, KittiKind kind,
   return sibling;
 }
 
-// Tr_velo_to_cam0 of an odometry or object file.
+// The one key of `keys` that `file` holds, or "" when it holds none; throws
+// when it holds several.
+std::string OneOfKeys(const KittiFile& file, const std::vector<std::string>& keys) {
+  std::string found;
+  for (const std::string& key : keys) {
+    if (file.lines.count(key) == 0) continue;
+    if (!found.empty()) {
+      throw Error(file.what + " holds both '" + found + ":' and '" + key + ":'; keep one");
+    }
+    found = key;
+  }
+  return found;
+}
+
+// Tr_velo_to_cam0 of an odometry, object or tracking file.
 Rigid3d VeloToCam0(const KittiFile& file) {
-  const bool has_tr = file.lines.count("Tr") > 0;
-  const bool has_object_tr = file.lines.count("Tr_velo_to_cam") > 0;
-  if (has_tr && has_object_tr) {
-    throw Error(file.what + " holds both 'Tr:' and 'Tr_velo_to_cam:'; keep one");
-  }
-  if (!has_tr && !has_object_tr) {
+  const std::string key = OneOfKeys(file, {"Tr", "Tr_velo_to_cam", "Tr_velo_cam"});
+  if (key.empty()) {
     throw Error(file.what + " has no 'Tr:' line (the velodyne -> camera 0 pose, 12 numbers, " +
-                "row-major 3x4), nor the object benchmark's 'Tr_velo_to_cam:'; give the file " +
-                "as KITTI ships it");
+                "row-major 3x4), nor the object benchmark's 'Tr_velo_to_cam:' or the tracking " +
+                "benchmark's 'Tr_velo_cam'; give the file as KITTI ships it");
   }
-  const std::string key = has_tr ? "Tr" : "Tr_velo_to_cam";
   return RigidFromMatrix34(
       Matrix34(Numbers(file, key, 12, "the velodyne -> camera 0 pose, row-major 3x4")), file,
       "'" + key + ":'");
@@ -181,6 +194,55 @@ Rigid3d RawVeloToCam0(const KittiFile& velo_to_cam) {
     m(row, 3) = t[row];
   }
   return RigidFromMatrix34(m, velo_to_cam, "'R:' and 'T:'");
+}
+
+// Throws unless `file` describes the unrectified image of `camera`: only
+// calib_cam_to_cam.txt does (K_0i, D_0i).
+void RequireUnrectified(const KittiFile& file, int camera) {
+  RequireCameraIndex(camera);
+  const std::string key = "K_0" + CameraDigit(camera);
+  if (file.kind == KittiKind::kRawCamToCam && file.lines.count(key) > 0) return;
+  if (file.kind == KittiKind::kRawCamToCam) {
+    throw Error(file.what + " has no '" + key + ":' line: it does not describe the " +
+                "unrectified image of camera " + CameraDigit(camera) +
+                "; give KITTI's calib_cam_to_cam.txt as it ships, or drop --kitti-unrectified " +
+                "for rectified images");
+  }
+  throw Error(file.what + " holds only rectified projections (P0..P3): the unrectified image " +
+              "of camera " + CameraDigit(camera) + " needs the raw data's " + kCamToCamName +
+              " (K_0i, D_0i, R_0i, T_0i); give that file, or drop --kitti-unrectified for " +
+              "rectified images");
+}
+
+// The image size of `key` (S_rect_0i, S_0i), when the file holds it.
+void ReadImageSize(const KittiFile& file, const std::string& key, const std::string& which,
+                   KittiCamera& camera) {
+  if (file.lines.count(key) == 0) return;
+  const std::vector<double> size =
+      Numbers(file, key, 2, "the width and height of the " + which + " image, pixels");
+  for (const double v : size) {
+    if (!(v >= 1.0) || v != std::floor(v) || v > 1e6) {
+      throw Error(file.what + ": '" + key + ":' must hold two positive whole numbers " +
+                  "of pixels (width, height)");
+    }
+  }
+  camera.width = static_cast<int>(size[0]);
+  camera.height = static_cast<int>(size[1]);
+}
+
+// cam_i_from_cam0 = [R_0i | T_0i] of calib_cam_to_cam.txt (unrectified cameras).
+Rigid3d CamFromCam0(const KittiFile& cam_to_cam, int camera) {
+  const std::string digit = CameraDigit(camera);
+  const std::vector<double> r = Numbers(cam_to_cam, "R_0" + digit, 9,
+                                        "the rotation camera 0 -> camera " + digit + ", row-major");
+  const std::vector<double> t =
+      Numbers(cam_to_cam, "T_0" + digit, 3, "the translation camera 0 -> camera " + digit + ", m");
+  Matrix34d m;
+  for (int row = 0; row < 3; ++row) {
+    for (int c = 0; c < 3; ++c) m(row, c) = r[3 * row + c];
+    m(row, 3) = t[row];
+  }
+  return RigidFromMatrix34(m, cam_to_cam, "'R_0" + digit + ":' and 'T_0" + digit + ":'");
 }
 
 }  // namespace
@@ -206,7 +268,7 @@ RectifiedProjection SplitProjection(const Matrix34d& projection, const std::stri
 }
 
 bool IsKittiCalibrationText(const std::string& text) {
-  return KindOfKeys(KeysOfLines(text)) != KittiKind::kNone;
+  return KindOfKeys(KeysOfLines(text, KeySeparator::kColonOrBlank)) != KittiKind::kNone;
 }
 
 KittiCamera ReadKittiCamera(const std::string& path, const KittiOptions& options) {
@@ -215,21 +277,28 @@ KittiCamera ReadKittiCamera(const std::string& path, const KittiOptions& options
     file = Sibling(file, kCamToCamName, KittiKind::kRawCamToCam, "the camera");
   }
   KittiCamera camera;
+  if (!options.rectified) {
+    RequireUnrectified(file, options.camera);
+    const std::string digit = CameraDigit(options.camera);
+    const std::string k_key = "K_0" + digit;
+    const std::vector<double> k =
+        Numbers(file, k_key, 9, "the 3x3 intrinsics of camera " + digit + " before rectification");
+    Matrix34d k_as_projection = Matrix34d::Zero();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) k_as_projection(r, c) = k[3 * r + c];
+    }
+    camera.projection = SplitProjection(k_as_projection, file.what + ": '" + k_key + ":'");
+    camera.distortion =
+        Numbers(file, "D_0" + digit, 5,
+                "the distortion k1 k2 p1 p2 k3 of camera " + digit + " before rectification");
+    ReadImageSize(file, "S_0" + digit, "unrectified", camera);
+    return camera;
+  }
   camera.projection =
       SplitProjection(Projection(file, options.camera),
                       file.what + ": '" + ProjectionKey(file, options.camera) + ":'");
-  const std::string size_key = "S_rect_0" + CameraDigit(options.camera);
-  if (file.kind == KittiKind::kRawCamToCam && file.lines.count(size_key) > 0) {
-    const std::vector<double> size =
-        Numbers(file, size_key, 2, "the width and height of the rectified image, pixels");
-    for (const double v : size) {
-      if (!(v >= 1.0) || v != std::floor(v) || v > 1e6) {
-        throw Error(file.what + ": '" + size_key + ":' must hold two positive whole numbers " +
-                    "of pixels (width, height)");
-      }
-    }
-    camera.width = static_cast<int>(size[0]);
-    camera.height = static_cast<int>(size[1]);
+  if (file.kind == KittiKind::kRawCamToCam) {
+    ReadImageSize(file, "S_rect_0" + CameraDigit(options.camera), "rectified", camera);
   }
   // CalibAnything's KITTI file carries a D: line; its P is of a rectified
   // image, which CalibAnything does not undistort either.
@@ -247,30 +316,35 @@ KittiCamera ReadKittiCamera(const std::string& path, const KittiOptions& options
 
 Rigid3d ReadKittiCamFromLidar(const std::string& path, const KittiOptions& options) {
   const KittiFile file = LoadKittiFile(path);
-  Matrix34d projection;
-  std::string projection_what;
-  Rigid3d rect0_from_cam0;  // R_rect_00 (identity when the file holds none)
-  Rigid3d cam0_from_velo;
   if (file.kind == KittiKind::kProjections) {
-    projection = Projection(file, options.camera);
-    projection_what = file.what + ": '" + ProjectionKey(file, options.camera) + ":'";
-    if (file.lines.count("R0_rect") > 0) {
-      rect0_from_cam0 = Rotation(file, "R0_rect", "the rectifying rotation of camera 0, row-major");
+    if (!options.rectified) RequireUnrectified(file, options.camera);
+    const Matrix34d projection = Projection(file, options.camera);
+    const std::string projection_what =
+        file.what + ": '" + ProjectionKey(file, options.camera) + ":'";
+    Rigid3d rect0_from_cam0;  // R0_rect (identity when the file holds none)
+    const std::string rect_key = OneOfKeys(file, {"R0_rect", "R_rect"});
+    if (!rect_key.empty()) {
+      rect0_from_cam0 = Rotation(file, rect_key, "the rectifying rotation of camera 0, row-major");
     }
-    cam0_from_velo = VeloToCam0(file);
-  } else {
-    const bool named_cam_to_cam = file.kind == KittiKind::kRawCamToCam;
-    const KittiFile cam_to_cam =
-        named_cam_to_cam ? file : Sibling(file, kCamToCamName, KittiKind::kRawCamToCam, "the pose");
-    const KittiFile velo_to_cam =
-        named_cam_to_cam ? Sibling(file, kVeloToCamName, KittiKind::kRawVeloToCam, "the pose")
-                         : file;
-    projection = Projection(cam_to_cam, options.camera);
-    projection_what = cam_to_cam.what + ": '" + ProjectionKey(cam_to_cam, options.camera) + ":'";
-    rect0_from_cam0 =
-        Rotation(cam_to_cam, "R_rect_00", "the rectifying rotation of camera 0, row-major");
-    cam0_from_velo = RawVeloToCam0(velo_to_cam);
+    const Rigid3d cam_rect_from_rect0(Eigen::Matrix3d::Identity(),
+                                      SplitProjection(projection, projection_what).baseline);
+    return cam_rect_from_rect0 * rect0_from_cam0 * VeloToCam0(file);
   }
+  const bool named_cam_to_cam = file.kind == KittiKind::kRawCamToCam;
+  const KittiFile cam_to_cam =
+      named_cam_to_cam ? file : Sibling(file, kCamToCamName, KittiKind::kRawCamToCam, "the pose");
+  const KittiFile velo_to_cam =
+      named_cam_to_cam ? Sibling(file, kVeloToCamName, KittiKind::kRawVeloToCam, "the pose") : file;
+  const Rigid3d cam0_from_velo = RawVeloToCam0(velo_to_cam);
+  if (!options.rectified) {
+    RequireUnrectified(cam_to_cam, options.camera);
+    return CamFromCam0(cam_to_cam, options.camera) * cam0_from_velo;
+  }
+  const Matrix34d projection = Projection(cam_to_cam, options.camera);
+  const std::string projection_what =
+      cam_to_cam.what + ": '" + ProjectionKey(cam_to_cam, options.camera) + ":'";
+  const Rigid3d rect0_from_cam0 =
+      Rotation(cam_to_cam, "R_rect_00", "the rectifying rotation of camera 0, row-major");
   const Rigid3d cam_rect_from_rect0(Eigen::Matrix3d::Identity(),
                                     SplitProjection(projection, projection_what).baseline);
   return cam_rect_from_rect0 * rect0_from_cam0 * cam0_from_velo;

@@ -8,6 +8,8 @@
 //    Tr_imu_to_velo;
 //  - CalibAnything's KITTI calib.txt (PJLab-ADG/SensorsCalibration,
 //    lidar2camera/auto_calib_v2.0/data/kitti): P2:, D: 0, Tr:;
+//  - tracking calib/NNNN.txt: P0: .. P3:, and "R_rect" and "Tr_velo_cam"
+//    written without a ':' (the object file's R0_rect and Tr_velo_to_cam);
 //  - raw-data calib_cam_to_cam.txt (S_rect_0i, R_rect_00, P_rect_0i, ...)
 //    together with calib_velo_to_cam.txt (R:, T:) in the same folder; either
 //    of the two may be named.
@@ -18,17 +20,26 @@
 // with R_rect_00 = I when the file holds none (odometry's Tr already maps into
 // rectified camera 0). The camera is a pinhole without distortion (rectified
 // images).
+// The raw-data files also describe the unrectified (distorted) images, which
+// KITTI ships as its raw "extract" recordings: camera i is a pinhole with
+// intrinsics K_0i, distortion D_0i (k1 k2 p1 p2 k3, OpenCV's order) and size
+// S_0i, and (x_i = R_0i x_0 + T_0i, camera 0 unrectified)
+//   cam_i_from_velo = [R_0i | T_0i] * Tr_velo_to_cam0.
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "regcal/core/rigid3.h"
 
 namespace regcal {
 
 struct KittiOptions {
-  int camera = 2;  // rectified camera 0..3; 2 is the left colour camera
+  int camera = 2;  // camera 0..3; 2 is the left colour camera
+  // false: the camera's unrectified image (raw-data calib_cam_to_cam.txt
+  // only); true: its rectified image.
+  bool rectified = true;
 };
 
 // P = K [I | b]: the pinhole intrinsics of K and the baseline b, the
@@ -44,8 +55,12 @@ RectifiedProjection SplitProjection(const Eigen::Matrix<double, 3, 4>& projectio
                                     const std::string& what);
 
 struct KittiCamera {
+  // The rectified projection; for an unrectified camera, K_0i with a zero
+  // baseline.
   RectifiedProjection projection;
-  int width = 0, height = 0;  // S_rect_0i of calib_cam_to_cam.txt; 0 when the file holds none
+  std::vector<double> distortion;  // k1 k2 p1 p2 k3 of an unrectified camera; empty otherwise
+  // S_rect_0i (S_0i unrectified) of calib_cam_to_cam.txt; 0 when the file holds none
+  int width = 0, height = 0;
 };
 
 // True when `text` is one of the KITTI files above (a P0..P3, P_rect_0i,
@@ -53,12 +68,14 @@ struct KittiCamera {
 // calib_velo_to_cam.txt); a CalibAnything K: file is not.
 bool IsKittiCalibrationText(const std::string& text);
 
-// The rectified camera `options.camera` of a KITTI file. Throws
-// regcal::Error naming the file and the key on a missing or malformed line,
-// a camera the file does not hold, or a missing calib_cam_to_cam.txt.
+// Camera `options.camera` of a KITTI file. Throws regcal::Error naming the
+// file and the key on a missing or malformed line, a camera the file does not
+// hold, a missing calib_cam_to_cam.txt, or an unrectified camera asked of a
+// file that holds only rectified projections.
 KittiCamera ReadKittiCamera(const std::string& path, const KittiOptions& options);
 
-// cam_i_rect_from_velo of camera `options.camera` (the equation above).
+// cam_i_rect_from_velo (cam_i_from_velo unrectified) of camera
+// `options.camera` (the equations above).
 // Throws regcal::Error naming the file and the key when Tr (or R/T) is
 // missing, malformed or not rigid, when R_rect_00 is not a rotation, or when
 // the sibling file of a raw-data pair is missing.

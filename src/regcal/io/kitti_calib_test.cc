@@ -435,5 +435,88 @@ TEST(KittiCalib, RawPairHalfAloneIsRefusedNamingTheOtherHalf) {
   EXPECT_CONTAINS(message, "'R_rect_00:'");
 }
 
+// The tracking benchmark's calib/NNNN.txt: the object layout with "R_rect"
+// and "Tr_velo_cam" (and "Tr_imu_velo") written without a ':'.
+std::string TrackingLayout(const std::string& object) {
+  std::string text = object;
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"R0_rect: ", "R_rect "},
+                                 {"Tr_velo_to_cam: ", "Tr_velo_cam "},
+                                 {"Tr_imu_to_velo: ", "Tr_imu_velo "}}) {
+    const size_t at = text.find(from);
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+TEST(KittiCalib, TrackingFileGivesTheObjectFilesPose) {
+  TempDir dir;
+  WriteFile(dir / "0000.txt", TrackingLayout(kObject));
+  WriteFile(dir / "calib_cam_to_cam.txt", kRawCamToCam);
+  WriteFile(dir / "calib_velo_to_cam.txt", kRawVeloToCam);
+  EXPECT_TRUE(IsKittiCalibrationText(TrackingLayout(kObject)));
+  const Rigid3d from_tracking = ReadCamFromLidar(dir / "0000.txt");
+  const Rigid3d from_raw = ReadCamFromLidar(dir / "calib_cam_to_cam.txt");
+  EXPECT_LT(RotationErrorDeg(from_tracking, from_raw), 1e-6);
+  EXPECT_LT(TranslationError(from_tracking, from_raw), 1e-9);
+  EXPECT_DOUBLE_EQ(ReadCamera(dir / "0000.txt", 1242, 375).K()(0, 0), 721.5377);
+  // Both spellings of the rectifying rotation in one file are refused.
+  WriteFile(dir / "both.txt", TrackingLayout(kObject) + "R0_rect: 1 0 0 0 1 0 0 0 1\n");
+  const std::string message = ErrorMessage([&]() { ReadCamFromLidar(dir / "both.txt"); });
+  EXPECT_CONTAINS(message, dir / "both.txt");
+  EXPECT_CONTAINS(message, "keep one");
+}
+
+TEST(KittiCalib, UnrectifiedCameraOfTheRawPair) {
+  TempDir dir;
+  WriteFile(dir / "calib_cam_to_cam.txt", kRawCamToCam);
+  WriteFile(dir / "calib_velo_to_cam.txt", kRawVeloToCam);
+  const KittiOptions unrectified{2, false};
+  const Camera camera = ReadCamera(dir / "calib_cam_to_cam.txt", 640, 480, unrectified);
+  EXPECT_EQ(camera.width, 1392);  // S_02, whatever the hint
+  EXPECT_EQ(camera.height, 512);
+  EXPECT_DOUBLE_EQ(camera.K()(0, 0), 959.791);
+  EXPECT_DOUBLE_EQ(camera.K()(1, 1), 956.9251);
+  EXPECT_DOUBLE_EQ(camera.K()(0, 2), 696.0217);
+  const Eigen::MatrixXd d = LineMatrix(kRawCamToCam, "D_02", 1, 5);
+  const std::vector<double> distortion = camera.OpenCvDistortion();
+  ASSERT_EQ(distortion.size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_DOUBLE_EQ(distortion[i], d(0, i));
+
+  // Rectification turns each camera about its own centre: the unrectified
+  // and the rectified camera 2 sit at one place in the sweep (to the
+  // millimetres by which KITTI's stereo and rectification estimates differ)
+  // and look about the same way (rectification turns by about a degree).
+  const Rigid3d unrectified_from_velo =
+      ReadCamFromLidar(dir / "calib_velo_to_cam.txt", unrectified);
+  const Rigid3d rectified_from_velo = ReadCamFromLidar(dir / "calib_velo_to_cam.txt");
+  const Eigen::Vector3d centre_unrectified = unrectified_from_velo.Inverse().translation;
+  const Eigen::Vector3d centre_rectified = rectified_from_velo.Inverse().translation;
+  EXPECT_LT((centre_unrectified - centre_rectified).norm(), 0.005);
+  EXPECT_LT(RotationErrorDeg(unrectified_from_velo, rectified_from_velo), 2.0);
+  // Unrectified camera 0 is calib_velo_to_cam.txt's camera 0 (R_00 = I, T_00 = 0).
+  Eigen::Matrix4d velo_to_cam0 = Eigen::Matrix4d::Identity();
+  velo_to_cam0.topLeftCorner<3, 3>() = LineMatrix(kRawVeloToCam, "R", 3, 3);
+  velo_to_cam0.topRightCorner<3, 1>() = LineMatrix(kRawVeloToCam, "T", 3, 1);
+  EXPECT_LT((ReadCamFromLidar(dir / "calib_cam_to_cam.txt", KittiOptions{0, false}).ToMatrix4() -
+             velo_to_cam0)
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-6);  // KITTI prints 7 digits: R is orthonormal to about 1e-7
+
+  // Only the raw data describe unrectified images.
+  WriteFile(dir / "calib.txt", kOdometry00);
+  for (const std::string& message :
+       {ErrorMessage([&]() { ReadCamera(dir / "calib.txt", 1241, 376, unrectified); }),
+        ErrorMessage([&]() { ReadCamFromLidar(dir / "calib.txt", unrectified); })}) {
+    EXPECT_CONTAINS(message, dir / "calib.txt");
+    EXPECT_CONTAINS(message, "calib_cam_to_cam.txt");
+    EXPECT_CONTAINS(message, "--kitti-unrectified");
+  }
+  WriteFile(dir / "calib_cam_to_cam.txt", WithLine(kRawCamToCam, "K_02", ""));
+  EXPECT_CONTAINS(
+      ErrorMessage([&]() { ReadCamera(dir / "calib_cam_to_cam.txt", 0, 0, unrectified); }),
+      "'K_02:'");
+}
+
 }  // namespace
 }  // namespace regcal
