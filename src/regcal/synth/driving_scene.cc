@@ -3,22 +3,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <new>
+#include <nlohmann/json.hpp>
 #include <numeric>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 #include <regex>
 #include <set>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
-#include <opencv2/core/utility.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "regcal/core/error.h"
 #include "regcal/fusion/report_html.h"
@@ -1906,7 +1906,8 @@ DrivingSensor ParseDrivingSensor(const std::string& name) {
 DrivingSceneFormat ParseDrivingSceneFormat(const std::string& name) {
   if (name == "regcal") return DrivingSceneFormat::kRegcal;
   if (name == "kitti") return DrivingSceneFormat::kKitti;
-  throw Error("unknown scene format '" + name + "'; use regcal or kitti");
+  if (name == "kitti-raw") return DrivingSceneFormat::kKittiRaw;
+  throw Error("unknown scene format '" + name + "'; use regcal, kitti or kitti-raw");
 }
 
 std::string DrivingSensorName(DrivingSensor sensor) {
@@ -2113,12 +2114,84 @@ std::string MaskTruthJson(const DrivingScene& scene) {
   return nlohmann::json({{"masks", masks}}).dump(1) + "\n";
 }
 
+// The sweep as KITTI stores it: no ring field, reflectance in 0..1.
+PointCloud KittiVelodyne(const DrivingScene& scene) {
+  PointCloud velodyne = scene.cloud;
+  velodyne.ring.clear();
+  if (scene.sensor != DrivingSensor::kHdl64)
+    for (float& i : velodyne.intensity) i /= 255.0f;
+  return velodyne;
+}
+
+// "KEY: v v ..." in %.12e, as KITTI's raw calibration lines.
+std::string KittiRawLine(const std::string& key, const std::vector<double>& values) {
+  std::string line = key + ":";
+  char number[32];
+  for (const double v : values) {
+    std::snprintf(number, sizeof(number), " %.12e", v);
+    line += number;
+  }
+  return line + "\n";
+}
+
+std::vector<double> RowMajor(const Eigen::MatrixXd& m) {
+  std::vector<double> values;
+  for (int r = 0; r < m.rows(); ++r)
+    for (int c = 0; c < m.cols(); ++c) values.push_back(m(r, c));
+  return values;
+}
+
+// The raw-data pair of WriteDrivingScene's kKittiRaw (its comment in
+// driving_scene.h); KITTI's own baselines of the rectified cameras.
+void WriteKittiRawCalibration(const DrivingScene& scene, const std::filesystem::path& root) {
+  const Eigen::Matrix3d k = scene.camera.K();
+  std::vector<double> distortion = scene.camera.OpenCvDistortion();
+  distortion.resize(5, 0.0);
+  const Eigen::Vector3d baselines[4] = {
+      {0.0, 0.0, 0.0}, {-0.54, 0.0, 0.0}, {0.06, 0.0, 0.0}, {-0.47, 0.0, 0.0}};
+  const Eigen::Matrix3d cam2_rotation_from_cam0 =
+      Eigen::AngleAxisd(0.3 * kPi / 180.0, Eigen::Vector3d(0.3, 1.0, 0.2).normalized())
+          .toRotationMatrix();
+  const std::vector<double> size = {static_cast<double>(scene.camera.width),
+                                    static_cast<double>(scene.camera.height)};
+  std::string cam_to_cam = "calib_time: 01-Jan-2026 00:00:00\ncorner_dist: 9.950000e-02\n";
+  for (int i = 0; i < 4; ++i) {
+    const std::string digit = "0" + std::to_string(i);
+    const Eigen::Matrix3d rotation = i == 2 ? cam2_rotation_from_cam0 : Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d translation = baselines[i];
+    Eigen::Matrix<double, 3, 4> projection;
+    projection << k, k * baselines[i];
+    cam_to_cam += KittiRawLine("S_" + digit, size);
+    cam_to_cam += KittiRawLine("K_" + digit, RowMajor(k));
+    cam_to_cam += KittiRawLine("D_" + digit, i == 2 ? distortion : std::vector<double>(5, 0.0));
+    cam_to_cam += KittiRawLine("R_" + digit, RowMajor(rotation));
+    cam_to_cam += KittiRawLine("T_" + digit, RowMajor(translation.transpose()));
+    cam_to_cam += KittiRawLine("S_rect_" + digit, size);
+    cam_to_cam += KittiRawLine("R_rect_" + digit, RowMajor(Eigen::Matrix3d::Identity()));
+    cam_to_cam += KittiRawLine("P_rect_" + digit, RowMajor(projection));
+  }
+  WriteTextFileAtomically((root / "calib_cam_to_cam.txt").string(), cam_to_cam);
+  const Rigid3d cam2_from_cam0(cam2_rotation_from_cam0, baselines[2]);
+  const Rigid3d cam0_from_velo = cam2_from_cam0.Inverse() * scene.cam_from_lidar;
+  const Eigen::Matrix4d m = cam0_from_velo.ToMatrix4();
+  std::string velo_to_cam = "calib_time: 01-Jan-2026 00:00:00\n";
+  velo_to_cam += KittiRawLine("R", RowMajor(m.topLeftCorner<3, 3>()));
+  velo_to_cam += KittiRawLine("T", RowMajor(m.topRightCorner<3, 1>().transpose()));
+  velo_to_cam += "delta_f: 0.000000e+00 0.000000e+00\ndelta_c: 0.000000e+00 0.000000e+00\n";
+  WriteTextFileAtomically((root / "calib_velo_to_cam.txt").string(), velo_to_cam);
+}
+
 }  // namespace
 
 void WriteDrivingScene(const DrivingScene& scene, const std::string& folder,
                        DrivingSceneFormat format) {
   namespace fs = std::filesystem;
   const bool kitti = format == DrivingSceneFormat::kKitti;
+  if (format == DrivingSceneFormat::kKittiRaw && scene.camera.model_id != CameraModelId::kPinhole) {
+    throw Error("driving synth: the kitti-raw format needs a pinhole camera (KITTI's are), got a " +
+                std::string(scene.camera.ModelName()) +
+                " camera; use --camera pinhole or pinhole-distorted");
+  }
   if (kitti && (scene.camera.model_id != CameraModelId::kPinhole || scene.camera.HasDistortion())) {
     throw Error(
         "driving synth: the kitti format needs an undistorted pinhole camera (KITTI's "
@@ -2137,6 +2210,12 @@ void WriteDrivingScene(const DrivingScene& scene, const std::string& folder,
   WriteTextFileAtomically(at("masks.json"), MaskTruthJson(scene));
   WriteTruthJson(at("truth.json"), scene.cam_from_lidar);
   WriteTruthJson(at("initial.json"), scene.initial_cam_from_lidar);
+  if (format == DrivingSceneFormat::kKittiRaw) {
+    WriteKittiRawCalibration(scene, root);
+    WriteImage(at("image_02/data/0000000000.png"), scene.image);
+    WriteKittiBin(at("velodyne_points/data/0000000000.bin"), KittiVelodyne(scene));
+    return;
+  }
   if (!kitti) {
     WriteCameraJson(at("camera.json"), scene.camera);
     if (scene.sensor == DrivingSensor::kHdl64) {
@@ -2163,11 +2242,7 @@ void WriteDrivingScene(const DrivingScene& scene, const std::string& folder,
   calib += KittiTrLine(cam0_from_velo) + "\n";
   WriteTextFileAtomically(at("calib.txt"), calib);
   WriteImage(at("image_2/000000.png"), scene.image);
-  PointCloud velodyne = scene.cloud;
-  velodyne.ring.clear();
-  if (scene.sensor != DrivingSensor::kHdl64)
-    for (float& i : velodyne.intensity) i /= 255.0f;  // KITTI's reflectance is 0..1
-  WriteKittiBin(at("velodyne/000000.bin"), velodyne);
+  WriteKittiBin(at("velodyne/000000.bin"), KittiVelodyne(scene));
 }
 
 }  // namespace regcal

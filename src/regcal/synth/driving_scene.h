@@ -42,9 +42,9 @@
 namespace regcal {
 
 enum class DrivingSensor { kPandar64, kHdl64, kVlp16 };
-enum class DrivingSceneFormat { kRegcal, kKitti };
+enum class DrivingSceneFormat { kRegcal, kKitti, kKittiRaw };
 
-// "pandar64" | "hdl64" | "vlp16"; "regcal" | "kitti". Throw regcal::Error
+// "pandar64" | "hdl64" | "vlp16"; "regcal" | "kitti" | "kitti-raw". Throw regcal::Error
 // naming the accepted values.
 DrivingSensor ParseDrivingSensor(const std::string& name);
 DrivingSceneFormat ParseDrivingSceneFormat(const std::string& name);
@@ -262,7 +262,16 @@ DrivingScene GenerateDrivingScene(const DrivingSceneOptions& options);
 //     cameras, so camera 2's centre is 6 cm left of camera 0's; Tr =
 //     cam0_from_velo), image_2/000000.png, velodyne/000000.bin, masks/,
 //     truth.json and initial.json of camera 2 (cam2_from_velo = [I | b_2] Tr).
-//     The camera must be an undistorted pinhole (regcal::Error otherwise).
+//     The camera must be an undistorted pinhole (regcal::Error otherwise);
+//   - kKittiRaw: KITTI raw data's layout with the scene's camera as camera 2
+//     unrectified: calib_cam_to_cam.txt (S_0i, K_0i, D_0i, R_0i, T_0i and the
+//     rectified S_rect_0i, R_rect_00 = I, P_rect_0i = K [I | b_i]; camera 2 is
+//     the scene's camera, turned by 0.3 deg from camera 0 and 6 cm left of it,
+//     the others share its K without distortion), calib_velo_to_cam.txt (R, T:
+//     cam0_from_velo = [R_02 | T_02]^-1 cam2_from_velo),
+//     image_02/data/0000000000.png, velodyne_points/data/0000000000.bin,
+//     masks/, truth.json and initial.json of camera 2. The camera must be a
+//     pinhole (distorted or not).
 void WriteDrivingScene(const DrivingScene& scene, const std::string& folder,
                        DrivingSceneFormat format);
 

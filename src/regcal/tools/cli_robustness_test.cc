@@ -819,5 +819,40 @@ TEST_F(RecordingCli, SynthWritesDrivingScenesInBothLayouts) {
   EXPECT_NE(r.err.find("--world driving"), std::string::npos) << r.err;
 }
 
+// A frame as KITTI's raw recordings hold it: the unrectified (distorted) image
+// of camera 2, the sweep without rings, the calib_cam_to_cam.txt +
+// calib_velo_to_cam.txt pair; calibrated from the files as they are.
+TEST_F(UserFilesCli, KittiRawFrameCalibratesFromItsUnrectifiedCamera) {
+  TempDir dir;
+  const std::string raw = (dir.path() / "raw").string();
+  const RunResult k =
+      Run({"synth", "--world", "driving", "--format", "kitti-raw", "--seed", "3", "-o", raw});
+  ASSERT_TRUE(k.exited && k.exit_code == 0) << k.err;
+  const std::string cam_to_cam = raw + "/calib_cam_to_cam.txt";
+  const Camera camera = ReadCamera(cam_to_cam, 0, 0, KittiOptions{2, false});
+  EXPECT_EQ(camera.width, 1392);
+  EXPECT_EQ(camera.height, 512);
+  EXPECT_TRUE(camera.HasDistortion());
+  // The files hold the truth: camera 2's pose through [R_02 | T_02].
+  const RunResult files = Run({"eval", "--truth", raw + "/truth.json", "--calibration",
+                               raw + "/calib_velo_to_cam.txt", "--kitti-unrectified"});
+  ASSERT_EQ(files.exit_code, 0) << files.err;
+  EXPECT_LT(Field(files.out, "rotation_error_deg"), 1e-6) << files.out;
+  EXPECT_LT(Field(files.out, "translation_error_m"), 1e-9) << files.out;
+
+  const std::string out = (dir.path() / "out").string();
+  const RunResult solved = Run({"calibrate", "--camera", cam_to_cam, "--kitti-unrectified",
+                                "--cloud", raw + "/velodyne_points/data/0000000000.bin", "--image",
+                                raw + "/image_02/data/0000000000.png", "--masks", raw + "/masks",
+                                "--initial", raw + "/initial.json", "-o", out});
+  ASSERT_TRUE(solved.exited && solved.exit_code == 0) << solved.err;
+  const RunResult eval =
+      Run({"eval", "--truth", raw + "/truth.json", "--calibration", out + "/calibration.json"});
+  // From 3 deg / 0.2 m off; the street-scene accuracy of docs/benchmarks.md
+  // ("Real driving frames", synthetic rows).
+  EXPECT_LT(Field(eval.out, "rotation_error_deg"), 1.5) << eval.out;
+  EXPECT_LT(Field(eval.out, "translation_error_m"), 0.5) << eval.out;
+}
+
 }  // namespace
 }  // namespace regcal

@@ -3,10 +3,9 @@
 
 #include <filesystem>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "regcal/core/error.h"
 #include "regcal/io/calibration_io.h"
@@ -35,8 +34,8 @@ CalibrationReport RunCalibrate(const CalibrateCommand& command, std::ostream& lo
   log << std::fixed << std::setprecision(3);
   log << "regcal: " << report.regions.size() << " regions, " << report.solver.iterations
       << " iterations, cost " << std::scientific << std::setprecision(3)
-      << report.solver.initial_cost << " -> " << report.solver.final_cost << std::fixed
-      << ", " << std::setprecision(1) << report.solver.time_ms << " ms\n";
+      << report.solver.initial_cost << " -> " << report.solver.final_cost << std::fixed << ", "
+      << std::setprecision(1) << report.solver.time_ms << " ms\n";
   for (const auto& r : report.regions) {
     log << "  " << r.name << ": delta " << std::setprecision(2) << r.delta_percent_initial
         << "% -> " << r.delta_percent << "%\n";
@@ -68,8 +67,11 @@ void RunDrivingSynth(const DrivingSceneOptions& options, DrivingSceneFormat form
   log << "regcal: wrote a driving scene (" << DrivingSensorName(scene.sensor) << " sweep of "
       << scene.cloud.size() << " points, " << scene.camera.ModelName() << " camera "
       << scene.camera.width << "x" << scene.camera.height << ", " << scene.masks.size()
-      << " masks, " << (format == DrivingSceneFormat::kKitti ? "KITTI" : "regcal") << " layout) to "
-      << output_dir << "\n";
+      << " masks, "
+      << (format == DrivingSceneFormat::kKitti      ? "KITTI odometry"
+          : format == DrivingSceneFormat::kKittiRaw ? "KITTI raw-data"
+                                                    : "regcal")
+      << " layout) to " << output_dir << "\n";
 }
 
 std::string RunEval(const std::string& truth_path, const std::string& calibration_path,

@@ -116,8 +116,9 @@ int main(int argc, char** argv) {
   synth_cmd
       ->add_option("--format", format,
                    "driving: regcal (camera.json, cloud.pcd/.bin, image.png, masks/) | kitti "
-                   "(KITTI odometry layout; needs --camera pinhole, 1242x375 by default)")
-      ->check(CLI::IsMember({"regcal", "kitti"}))
+                   "(KITTI odometry layout; needs --camera pinhole, 1242x375 by default) | "
+                   "kitti-raw (KITTI raw-data layout, camera 2 unrectified, 1392x512 by default)")
+      ->check(CLI::IsMember({"regcal", "kitti", "kitti-raw"}))
       ->capture_default_str();
 
   // regcal calibrate
@@ -232,6 +233,9 @@ int main(int argc, char** argv) {
       if (layout == DrivingSceneFormat::kKitti && !sized) {
         driving.width = 1242;
         driving.height = 375;
+      } else if (layout == DrivingSceneFormat::kKittiRaw && !sized) {
+        driving.width = 1392;  // KITTI's unrectified images
+        driving.height = 512;
       } else {
         driving.width = synth.width;
         driving.height = synth.height;
