@@ -60,6 +60,8 @@ struct Outcome {
 
 // Experiments' switch for the perspective formulation's generalised least squares.
 bool g_whiten_perspective = true;
+// SolveOptions::formulation of the accuracy experiments.
+std::string g_formulation = "auto";
 // The oracle's mask clipping: by the lidar's view (region/lidar_view.h), or
 // by the coverage limits.
 bool g_oracle_lidar_view = true;
@@ -86,6 +88,7 @@ Outcome RunOne(const SynthOptions& synth, const MeshingOptions& meshing) {
   const auto frames = FramesFromSynthScene(scene, meshing);
   SolveOptions solve;
   solve.whiten_perspective = g_whiten_perspective;
+  solve.formulation = g_formulation;
   solve.compute_delta = false;
   try {
     const CalibrationReport r =
@@ -118,6 +121,7 @@ SeedDetail DetailOne(const SynthOptions& synth, const MeshingOptions& meshing, b
   const auto frames = FramesFromSynthScene(scene, meshing);
   SolveOptions solve;
   solve.whiten_perspective = g_whiten_perspective;
+  solve.formulation = g_formulation;
   solve.compute_delta = false;
   std::printf("seed %3d:", static_cast<int>(synth.seed));
   try {
@@ -414,8 +418,8 @@ void RecordingExperiment(const std::vector<std::string>& folders, int draws, dou
       pairs = static_cast<int>(r.pairs.size());
       rounds = r.rounds;
       char sigma[96];
-      std::snprintf(sigma, sizeof(sigma), "sigma %.2f deg %.3f m; ", r.report.std_rotation_deg.norm(),
-                    r.report.std_translation_m.norm());
+      std::snprintf(sigma, sizeof(sigma), "sigma %.2f deg %.3f m; ",
+                    r.report.std_rotation_deg.norm(), r.report.std_translation_m.norm());
       note = sigma;
       note += "voted " +
               std::to_string(RotationErrorDeg(r.voted_cam_from_lidar, reference)).substr(0, 4) +
@@ -972,6 +976,7 @@ int main(int argc, char** argv) {
   acc->add_flag("--no-outline-correction", no_correction);
   bool no_whiten = false;
   acc->add_flag("--no-whiten", no_whiten, "perspective: scalar weights only");
+  acc->add_option("--formulation", g_formulation, "auto | perspective | sphere");
   double off_axis = 0;
   acc->add_option("--off-axis", off_axis, "deg, the first region at least this far off-axis");
   bool per_seed = false, no_guess = false;
@@ -989,8 +994,7 @@ int main(int argc, char** argv) {
   auto* basin = app.add_subcommand("basin", "success rate against the start error");
   basin->add_option("--seeds", seeds);
   basin->add_option("--camera", synth.camera);
-  auto* rec =
-      app.add_subcommand("recording", "a real CalibAnything frame from perturbed starts");
+  auto* rec = app.add_subcommand("recording", "a real CalibAnything frame from perturbed starts");
   std::string folder = "data/calibanything-ours1";
   std::vector<std::string> rec_folders;
   int draws = 20;
