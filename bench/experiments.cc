@@ -154,12 +154,15 @@ SeedDetail DetailOne(const SynthOptions& synth, const MeshingOptions& meshing, b
     const Eigen::Matrix<double, 6, 1> weak = eig.eigenvectors().col(5);
     std::printf(
         " rot %.4f deg trans %5.1f mm | sigma rot %.4f trans %5.1f mm | maha %7.1f "
-        "(weak %3.0f%%) weak dir rot(%+.2f %+.2f %+.2f) t(%+.2f %+.2f %+.2f) it %d\n",
+        "(weak %3.0f%%) weak dir rot(%+.2f %+.2f %+.2f) t(%+.2f %+.2f %+.2f) it %d | "
+        "z rot(%+.2f %+.2f %+.2f) t(%+.2f %+.2f %+.2f)\n",
         d.rotation_deg, 1000 * d.translation_m,
         RadToDeg(std::sqrt(cov.topLeftCorner<3, 3>().trace())),
         1000 * std::sqrt(cov.bottomRightCorner<3, 3>().trace()), maha,
         100 * top / std::max(maha, 1e-30), weak[0], weak[1], weak[2], weak[3], weak[4], weak[5],
-        r.solver.iterations);
+        r.solver.iterations, e[0] / std::sqrt(cov(0, 0)), e[1] / std::sqrt(cov(1, 1)),
+        e[2] / std::sqrt(cov(2, 2)), e[3] / std::sqrt(cov(3, 3)), e[4] / std::sqrt(cov(4, 4)),
+        e[5] / std::sqrt(cov(5, 5)));
   } catch (const Error& e) {
     std::printf(" failed: %s\n", e.what());
   }
