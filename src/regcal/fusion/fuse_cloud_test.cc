@@ -369,5 +369,57 @@ TEST(FuseCloudSynth, CoarseLidarKeepsOccludedPointsDark) {
   EXPECT_LE(s.OccludedColouredFraction(), 0.01);
 }
 
+// Sparse sweeps with the lidar 1 m from the camera (the rig's random
+// rotation kept, its offset stretched to 1 m): the parallax lets the camera
+// see behind near surfaces what the lidar saw, and the band between a near
+// surface's last return and the first miss is 0.6 deg (64 rings over
+// +2 .. -35.8 deg) or 2 deg (16 rings over +-15 deg, VLP-16-like) wide.
+FusionScore ScoreDistantLidarScenes(const std::string& name, int rings, double min_elevation_deg,
+                                    double max_elevation_deg, int seeds) {
+  SetWarningsEnabled(false);
+  FusionScore total;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    SynthOptions o = OcclusionScene("pinhole", seed, rings);
+    o.lidar.min_elevation_deg = min_elevation_deg;
+    o.lidar.max_elevation_deg = max_elevation_deg;
+    const Rigid3d rig = GenerateSynthScene(o).cam_from_lidar;
+    const Eigen::Vector3d lidar_in_cam = rig.TargetOriginInSource();
+    o.cam_from_lidar = Rigid3d(rig.rotation, rig.translation / lidar_in_cam.norm());
+    const SynthScene scene = GenerateSynthScene(o);
+    const FusedCloud fused = FuseCloud(scene.camera, scene.cam_from_lidar, scene.cloud.xyz,
+                                       scene.cloud.ring, scene.image, FuseOptions());
+    const FusionScore s = ScoreFusion(scene, fused);
+    total.visible += s.visible;
+    total.visible_right += s.visible_right;
+    total.visible_flagged += s.visible_flagged;
+    total.occluded += s.occluded;
+    total.occluded_coloured += s.occluded_coloured;
+  }
+  SetWarningsEnabled(true);
+  std::printf(
+      "%s, %d rings, lidar 1 m from the camera, %d scenes: %lld visible region points, %.2f %% "
+      "take their region's colour; %lld occluded, %.2f %% take a colour\n",
+      name.c_str(), rings, seeds, total.visible, 100.0 * total.VisibleRightFraction(),
+      total.occluded, 100.0 * total.OccludedColouredFraction());
+  return total;
+}
+
+// Measured, not met: 3.7 % (64 rings) and 3.2 % (16 rings) of the occluded
+// points take a colour, against 1 % wanted, and 98 % of the visible ones
+// take theirs (docs/benchmarks.md, "Fusion"). The leaks lie 5-30 px (up to
+// two scan steps) from the occluder's nearest return: where the camera sees
+// a near surface that the lidar, 1 m away, sampled more sparsely or not at
+// all. The bounds guard these figures.
+TEST(FuseCloudSynth, SparseSweepsFromALidarOneMetreAwayHideMostOccludedPoints) {
+  const FusionScore s64 = ScoreDistantLidarScenes("pinhole", 64, -35.8, 2.0, kSeeds);
+  ASSERT_GT(s64.occluded, 150);
+  EXPECT_LE(s64.OccludedColouredFraction(), 0.05);
+  EXPECT_GE(s64.VisibleRightFraction(), 0.97);
+  const FusionScore s16 = ScoreDistantLidarScenes("pinhole", 16, -15.0, 15.0, kSeeds);
+  ASSERT_GT(s16.occluded, 150);
+  EXPECT_LE(s16.OccludedColouredFraction(), 0.05);
+  EXPECT_GE(s16.VisibleRightFraction(), 0.97);
+}
+
 }  // namespace
 }  // namespace regcal
