@@ -33,6 +33,29 @@ function(regcal_layer module)
   endif()
 endfunction()
 
+# regcal_test_labels(<module> LABELS <labels>... [TESTS <Suite.Name>...]): the
+# CTest labels of the listed tests of <module>_test; without TESTS, the labels
+# of every test of the module that no other call lists (unit if none is given).
+# The labels: unit (one function's property, seconds), accuracy (a calibration
+# or fusion scored against ground truth), cli (runs the regcal binary), browser
+# (opens a page in headless Chromium), slow (many random scenes, each a full
+# solve; left out of `scripts/sanitize.sh --quick`).
+function(regcal_test_labels module)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS;TESTS")
+  if(NOT arg_LABELS)
+    message(FATAL_ERROR "regcal_test_labels(${module}): no LABELS")
+  endif()
+  if(NOT arg_TESTS)
+    set_property(GLOBAL PROPERTY regcal_${module}_default_labels ${arg_LABELS})
+    return()
+  endif()
+  get_property(groups GLOBAL PROPERTY regcal_${module}_label_groups)
+  list(LENGTH groups group)
+  set_property(GLOBAL APPEND PROPERTY regcal_${module}_label_groups ${group})
+  set_property(GLOBAL PROPERTY regcal_${module}_labels_${group} ${arg_LABELS})
+  set_property(GLOBAL PROPERTY regcal_${module}_tests_${group} ${arg_TESTS})
+endfunction()
+
 foreach(module ${REGCAL_LAYERS})
   add_subdirectory(${module})
 endforeach()
@@ -65,6 +88,37 @@ if(REGCAL_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
+  # The module's tests, discovered from its binary; then a file that ctest
+  # reads after them gives the tests of each regcal_test_labels group their
+  # labels and every other test the module's default label (a name that is
+  # not one of the module's tests stops ctest).
+  function(regcal_discover_tests module)
+    get_property(default_labels GLOBAL PROPERTY regcal_${module}_default_labels)
+    if(NOT default_labels)
+      set(default_labels unit)
+    endif()
+    gtest_discover_tests(${module}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    set(tests_file "${CMAKE_CURRENT_BINARY_DIR}/${module}_test[1]_tests.cmake")
+    set(script "if(EXISTS \"${tests_file}\")\n  set(others \${${module}_test_TESTS})\n")
+    get_property(groups GLOBAL PROPERTY regcal_${module}_label_groups)
+    foreach(group ${groups})
+      get_property(labels GLOBAL PROPERTY regcal_${module}_labels_${group})
+      get_property(tests GLOBAL PROPERTY regcal_${module}_tests_${group})
+      list(JOIN tests " " names)
+      string(APPEND script "  foreach(name ${names})\n"
+        "    list(FIND ${module}_test_TESTS \${name} index)\n"
+        "    if(index LESS 0)\n"
+        "      message(FATAL_ERROR \"regcal_test_labels(${module}): ${module}_test has no test \${name}\")\n"
+        "    endif()\n  endforeach()\n"
+        "  set_tests_properties(${names} PROPERTIES LABELS \"${labels}\")\n"
+        "  list(REMOVE_ITEM others ${names})\n")
+    endforeach()
+    string(APPEND script "  set_tests_properties(\${others} PROPERTIES LABELS \"${default_labels}\")\n"
+      "endif()\n")
+    set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${module}_test_labels.cmake")
+    file(WRITE "${labels_file}" "${script}")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
+  endfunction()
   foreach(module ${REGCAL_LAYERS})
     file(GLOB module_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
     if(module_tests)
@@ -77,7 +131,7 @@ if(REGCAL_BUILD_TESTS)
         REGCAL_CLI="$<TARGET_FILE:regcal_cli>")
       set_target_properties(${module}_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
       add_dependencies(${module}_test regcal_cli)
-      gtest_discover_tests(${module}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+      regcal_discover_tests(${module})
     endif()
   endforeach()
 endif()

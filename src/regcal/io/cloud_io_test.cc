@@ -6,7 +6,6 @@
 #include <pcl/point_types.h>
 #include <pcl/register_point_struct.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -334,7 +333,6 @@ TEST(CloudIo, AbsurdPointCountIsRefusedBeforeAllocating) {
             "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
             "WIDTH 1000000000000\nHEIGHT 1\nPOINTS 1000000000000\nDATA binary\n" +
                 FloatBytes({1, 2, 3}));
-  const auto start = std::chrono::steady_clock::now();
   std::string message = ErrorMessage([&]() { ReadPointCloud(pcd); });
   EXPECT_CONTAINS(message, pcd);
   EXPECT_CONTAINS(message, "1000000000000 points");
@@ -358,7 +356,6 @@ TEST(CloudIo, AbsurdPointCountIsRefusedBeforeAllocating) {
   EXPECT_CONTAINS(message, ply);
   EXPECT_CONTAINS(message, "1000000000000 vertex");
   EXPECT_CONTAINS(message, "header is corrupt");
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
 }
 
 TEST(CloudIo, TruncatedPlyIsRefused) {

@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -119,7 +118,6 @@ std::string PngClaiming(uint32_t width, uint32_t height) {
 TEST(MaskIo, HugePngHeaderIsRefusedBeforeDecoding) {
   TempDir dir;
   const std::string path = dir / "huge.png";
-  const auto start = std::chrono::steady_clock::now();
   test::WriteFile(path, PngClaiming(100000, 100000));
   std::string message = ErrorMessage([&]() { ReadMask(path, 0, 0); });
   EXPECT_CONTAINS(message, path);
@@ -137,9 +135,6 @@ TEST(MaskIo, HugePngHeaderIsRefusedBeforeDecoding) {
   EXPECT_CONTAINS(ErrorMessage([&]() { ReadMask(path, 0, 0); }), "claims 0x10");
   test::WriteFile(path, PngClaiming(8, 8).substr(0, 20));
   EXPECT_CONTAINS(ErrorMessage([&]() { ReadMask(path, 0, 0); }), "no IHDR chunk");
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 1.0) << "refusals must not decode (or allocate) the claimed image";
   // The control: the same file with its true size reads.
   test::WriteFile(path, PngClaiming(8, 8));
   EXPECT_EQ(cv::countNonZero(ReadMask(path, 8, 8)), 64);

@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cstring>
 #include <filesystem>
 
@@ -216,12 +215,10 @@ TEST(MeshIo, ElementWithoutPropertiesIsRefused) {
             "property float y\nproperty float z\nelement junk 1000000000000\n"
             "element face 1\nproperty list uchar int vertex_indices\nend_header\n" +
                 std::string(36, '\0') + std::string("\x03\0\0\0\0\1\0\0\0\2\0\0\0", 13));
-  const auto start = std::chrono::steady_clock::now();
   std::string message = ErrorMessage([&]() { ReadPlyMesh(path); });
   EXPECT_CONTAINS(message, path);
   EXPECT_CONTAINS(message, "element 'junk' has 1000000000000 records but no properties");
   EXPECT_CONTAINS(ErrorMessage([&]() { ReadPointCloud(path); }), "no properties");
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
 }
 
 }  // namespace

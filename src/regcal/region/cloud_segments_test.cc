@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -393,12 +392,7 @@ TEST(CloudSegments, RealSweepHasTheRoadAndManyPlanes) {
   ASSERT_TRUE(std::filesystem::exists(path)) << "bundled sample missing: " << path;
   const PointCloud cloud = ReadPointCloud(path);
   ASSERT_FALSE(cloud.ring.empty());
-  const auto start = std::chrono::steady_clock::now();
   const std::vector<CloudSegment> segments = SegmentPlanes(cloud);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  std::printf("segmented %zu points into %zu segments in %.1f ms\n", cloud.size(), segments.size(),
-              ms);
   // The road: the largest near-horizontal plane, about the sensor height
   // below it, and a large share of the sweep in one piece.
   const CloudSegment* road = nullptr;

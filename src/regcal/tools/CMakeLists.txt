@@ -5,3 +5,9 @@ add_executable(regcal_cli regcal_main.cc)
 set_target_properties(regcal_cli PROPERTIES OUTPUT_NAME regcal
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(regcal_cli PRIVATE regcal_tools CLI11::CLI11)
+
+regcal_test_labels(tools LABELS cli)
+regcal_test_labels(tools LABELS cli accuracy TESTS
+  RecordingCli.BundledRealFrameFromThreeDegreesPerAxis
+  RecordingCli.SecondBundledFrameFromThreeDegreesPerAxis
+  UserFilesCli.BundledFolderCalibratesFromItsExtrinsicOrFromInitial)
