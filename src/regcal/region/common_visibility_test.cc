@@ -1,51 +1,21 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 #include "regcal/region/common_visibility.h"
 
-#include <cmath>
-#include <random>
-
-#include <opencv2/core.hpp>
-
 #include <gtest/gtest.h>
 
-#include "regcal/core/error.h"
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <random>
 
-#include "regcal/region/region_pairing.h"
+#include "regcal/core/error.h"
 #include "regcal/region/region_render.h"
+#include "regcal/region/region_test_util.h"
 
 namespace regcal {
 namespace {
 
-// Lidar frame x forward, y left, z up; camera x right, y down, z forward,
-// the camera at the lidar's origin.
-Rigid3d CamFromLidarAtOrigin() {
-  Eigen::Matrix3d r;
-  r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
-  return Rigid3d(r, Eigen::Vector3d::Zero());
-}
-
-// A wall x = distance (lidar frame) between azimuths +-half_width_deg and
-// elevations [lo_deg, hi_deg], as a fine mesh of its angular box (vertices
-// on the plane), so that its coverage is that box.
-LidarRegion Wall(double distance, double half_width_deg, double lo_deg, double hi_deg) {
-  TriangleMesh mesh;
-  const int n = 20;
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) {
-      const double a = DegToRad(-half_width_deg + 2.0 * half_width_deg * i / n);
-      const double e = DegToRad(lo_deg + (hi_deg - lo_deg) * j / n);
-      // On the ray (cos e cos a, cos e sin a, sin e), at x = distance.
-      const Eigen::Vector3d d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
-      mesh.vertices.push_back(d * (distance / d.x()));
-    }
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      const int v = i * (n + 1) + j;
-      mesh.faces.push_back({v, v + n + 1, v + n + 2});
-      mesh.faces.push_back({v, v + n + 2, v + 1});
-    }
-  return RegionFromMesh("wall", mesh);
-}
+using test::CamFromLidarAtOrigin;
+using test::Wall;
 
 // A scan pattern whose last ring is at `top_deg`.
 ScanPattern SensorWithTopRing(double top_deg) {
@@ -120,7 +90,8 @@ TEST(CommonVisibility, RoadMaskIsClippedBeyondTheLidarsRange) {
   };
   const LidarRegion to_horizon = road(500.0);
   const LidarRegion scanned = road(20.0);
-  const cv::Mat1b mask = RenderRegionMask(camera, cam_from_lidar, to_horizon.mesh, to_horizon.plane);
+  const cv::Mat1b mask =
+      RenderRegionMask(camera, cam_from_lidar, to_horizon.mesh, to_horizon.plane);
   const cv::Mat1b clipped =
       ClipMaskToCoverage(mask, rays, cam_from_lidar, scanned.plane, CoverageOfRegion(scanned));
   // Every kept pixel's ray meets the road within 1.05 x the farthest vertex.
@@ -129,7 +100,8 @@ TEST(CommonVisibility, RoadMaskIsClippedBeyondTheLidarsRange) {
   for (int y = 0; y < mask.rows; ++y)
     for (int x = 0; x < mask.cols; ++x) {
       if (!clipped(y, x)) continue;
-      const Eigen::Vector3d ray_lidar = cam_from_lidar.RotationMatrix().transpose() * rays.Ray(x, y);
+      const Eigen::Vector3d ray_lidar =
+          cam_from_lidar.RotationMatrix().transpose() * rays.Ray(x, y);
       const double lambda = -1.5 / ray_lidar.z();
       if ((lambda * ray_lidar).norm() > far + 1e-6) ++beyond;
     }
@@ -137,7 +109,8 @@ TEST(CommonVisibility, RoadMaskIsClippedBeyondTheLidarsRange) {
   EXPECT_LT(cv::countNonZero(clipped), cv::countNonZero(mask));
   // The near road is all kept.
   const LidarRegion near_part = road(15.0);
-  const cv::Mat1b near_mask = RenderRegionMask(camera, cam_from_lidar, near_part.mesh, near_part.plane);
+  const cv::Mat1b near_mask =
+      RenderRegionMask(camera, cam_from_lidar, near_part.mesh, near_part.plane);
   cv::Mat1b lost;
   cv::bitwise_and(near_mask, ~clipped, lost);
   EXPECT_EQ(cv::countNonZero(lost), 0);
@@ -162,7 +135,11 @@ TEST(PixelRays, BlendedRaysMatchTheModelsRays) {
         }
         const Eigen::Vector3d a = rays.Ray(x, y), b = exact.normalized();
         const double err = std::atan2(a.cross(b).norm(), a.dot(b));
-        if (err > worst) { worst = err; wx = x; wy = y; }
+        if (err > worst) {
+          worst = err;
+          wx = x;
+          wy = y;
+        }
       }
     EXPECT_LT(worst, 5e-5) << camera.ModelName() << " at " << wx << "," << wy;
     EXPECT_EQ(invalid, 0) << camera.ModelName();
@@ -183,7 +160,6 @@ TEST(CommonVisibility, PointsOutsideTheImageOrBehindTheCameraAreNotSeen) {
   const std::vector<int> seen = PointsSeenByCamera(points, camera, cam_from_lidar);
   EXPECT_EQ(seen, (std::vector<int>{0, 3}));
 }
-
 
 // A wall x = 10 m scanned by rings at elevations `rings_deg`, azimuths
 // -10..10 deg every 0.5 deg, as a lidar region with its rings.
@@ -207,8 +183,8 @@ SweepByAzimuth SweepWithNextRing(const LidarRegion& wall, double next_deg, doubl
   std::vector<Eigen::Vector3d> points = wall.points;
   for (double a = -10.0; a <= 10.0 + 1e-9; a += 0.5) {
     const double e = DegToRad(next_deg), az = DegToRad(a);
-    points.push_back(next_range *
-                     Eigen::Vector3d(std::cos(e) * std::cos(az), std::cos(e) * std::sin(az), std::sin(e)));
+    points.push_back(next_range * Eigen::Vector3d(std::cos(e) * std::cos(az),
+                                                  std::cos(e) * std::sin(az), std::sin(e)));
   }
   // Other azimuths: the same ring elsewhere, so that the sensor has it.
   for (double a = 100.0; a <= 200.0; a += 0.5) {
@@ -282,8 +258,8 @@ TEST(CommonVisibility, CoverageEndsWhereTheNextRingWasBlocked) {
   {
     const SweepByAzimuth sweep = SweepWithNextRing(wall, -5.0, 5.0);
     LidarCoverage coverage;
-    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200,
-                               nullptr, &sweep);
+    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200, nullptr,
+                               &sweep);
     EXPECT_NEAR(coverage.min_elevation, lo, 1e-12);
     EXPECT_GT(coverage.max_elevation, 1.0);
   }
@@ -292,16 +268,16 @@ TEST(CommonVisibility, CoverageEndsWhereTheNextRingWasBlocked) {
   {
     const SweepByAzimuth sweep = SweepWithNextRing(wall, -5.0, 30.0);
     LidarCoverage coverage;
-    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200,
-                               nullptr, &sweep);
+    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200, nullptr,
+                               &sweep);
     EXPECT_LT(coverage.min_elevation, -1.0);
   }
   // The ring above (+5 deg, looking up) hits something 5 m away: hidden.
   {
     const SweepByAzimuth sweep = SweepWithNextRing(wall, 5.0, 5.0);
     LidarCoverage coverage;
-    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200,
-                               nullptr, &sweep);
+    LimitCoverageToRegionRings(wall, no_mask, rays, CamFromLidarAtOrigin(), &coverage, 200, nullptr,
+                               &sweep);
     EXPECT_NEAR(coverage.max_elevation, hi, 1e-12);
     EXPECT_LT(coverage.min_elevation, -1.0);
   }
@@ -349,9 +325,9 @@ TEST(CommonVisibility, HolesTheLidarCoversAreFilled) {
   // while the pose is off; stays).
   cv::Mat1b mask(400, 600, uchar(0));
   mask(cv::Rect(50, 50, 500, 300)).setTo(255);
-  mask(cv::Rect(100, 100, 10, 40)).setTo(0);   // marking
-  mask(cv::Rect(300, 100, 20, 20)).setTo(0);   // car
-  mask(cv::Rect(400, 200, 60, 60)).setTo(0);   // large
+  mask(cv::Rect(100, 100, 10, 40)).setTo(0);  // marking
+  mask(cv::Rect(300, 100, 20, 20)).setTo(0);  // car
+  mask(cv::Rect(400, 200, 60, 60)).setTo(0);  // large
   cv::Mat1b footprint(400, 600, uchar(0));
   footprint(cv::Rect(60, 60, 480, 280)).setTo(255);
   footprint(cv::Rect(295, 95, 30, 30)).setTo(0);  // the lidar saw no road under the car
@@ -381,53 +357,6 @@ TEST(CommonVisibility, CoverageTestAgreesWithContains) {
   }
   EXPECT_EQ(disagreements, 0);
   EXPECT_TRUE(CoverageTest(LidarCoverage{})(Eigen::Vector3d(1e6, 0, -1e6)));
-}
-
-TEST(RegionPairing, EachWallIsPairedWithItsOwnMaskFromAPoseOneDegreeOff) {
-  const Camera camera = Camera::Pinhole(800, 600, 500, 500, 399.5, 299.5);
-  const Rigid3d truth = CamFromLidarAtOrigin();
-  const PixelRays rays(camera);
-  // Three walls at different places and distances.
-  std::vector<LidarRegion> segments;
-  std::vector<cv::Mat1b> masks;
-  std::vector<std::string> names;
-  const double specs[3][4] = {{8.0, 6.0, -6.0, 2.0}, {14.0, 5.0, 4.0, 10.0}, {20.0, 3.0, -12.0, -8.0}};
-  for (int k = 0; k < 3; ++k) {
-    LidarRegion wall = Wall(specs[k][0], specs[k][1], specs[k][2], specs[k][3]);
-    // Shift each sideways so that they do not overlap in the image.
-    const Eigen::Vector3d offset(0, (k - 1) * 0.35 * specs[k][0], 0);
-    for (auto& v : wall.mesh.vertices) v += offset;
-    wall = RegionFromMesh("wall " + std::to_string(k), wall.mesh);
-    wall.points = wall.mesh.vertices;
-    masks.push_back(RenderRegionMask(camera, truth, wall.mesh, wall.plane));
-    names.push_back("mask " + std::to_string(k));
-    segments.push_back(wall);
-  }
-  // Masks in another order than the segments.
-  std::swap(masks[0], masks[2]);
-  std::swap(names[0], names[2]);
-  const Rigid3d off(Eigen::Matrix3d(RotationFromVector(Eigen::Vector3d(0.01, -0.012, 0.008)) *
-                                    truth.RotationMatrix()),
-                    Eigen::Vector3d(0.05, -0.03, 0.08));
-  PairingOptions options;
-  const PairingResult result =
-      PairSegmentsWithMasks(camera, rays, off, segments, names, masks, options);
-  ASSERT_EQ(result.pairs.size(), 3u);
-  for (const RegionMatch& m : result.pairs) {
-    EXPECT_EQ(names[m.mask], "mask " + std::to_string(m.segment));
-    EXPECT_GT(m.iou, options.min_iou);
-  }
-  EXPECT_TRUE(result.rejected_masks.empty());
-
-  // A mask of another size is refused, naming it.
-  std::vector<cv::Mat1b> bad = masks;
-  bad[1] = cv::Mat1b::zeros(300, 400);
-  try {
-    PairSegmentsWithMasks(camera, rays, off, segments, names, bad, options);
-    FAIL() << "a mask of another size was accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(names[1]), std::string::npos) << e.what();
-  }
 }
 
 }  // namespace
