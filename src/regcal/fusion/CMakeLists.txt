@@ -5,6 +5,7 @@ regcal_test_labels(fusion LABELS accuracy slow TESTS
   FuseCloudSynth.PinholeVisiblePartsTakeTheirColourOccludedPartsNone
   FuseCloudSynth.DistortedPinholeVisiblePartsTakeTheirColourOccludedPartsNone
   FuseCloudSynth.FisheyeVisiblePartsTakeTheirColourOccludedPartsNone
-  FuseCloudSynth.CoarseLidarKeepsOccludedPointsDark)
+  FuseCloudSynth.CoarseLidarKeepsOccludedPointsDark
+  FuseCloudSynth.SparseSweepsFromALidarOneMetreAwayHideMostOccludedPoints)
 regcal_test_labels(fusion LABELS browser cli TESTS
   ReportInBrowser.EveryImageLoadsAndTheTablesAreFilled)

@@ -10,4 +10,5 @@ regcal_test_labels(tools LABELS cli)
 regcal_test_labels(tools LABELS cli accuracy TESTS
   RecordingCli.BundledRealFrameFromThreeDegreesPerAxis
   RecordingCli.SecondBundledFrameFromThreeDegreesPerAxis
-  UserFilesCli.BundledFolderCalibratesFromItsExtrinsicOrFromInitial)
+  UserFilesCli.BundledFolderCalibratesFromItsExtrinsicOrFromInitial
+  UserFilesCli.KittiRawFrameCalibratesFromItsUnrectifiedCamera)
