@@ -7,6 +7,6 @@ foreach(src ${bench_sources})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endforeach()
 
-add_executable(regcal_experiments experiments.cc)
+add_executable(regcal_experiments experiments.cc check_experiment.cc)
 target_link_libraries(regcal_experiments PRIVATE regcal CLI11::CLI11)
 set_target_properties(regcal_experiments PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -25,6 +25,7 @@
 #include <tuple>
 #include <vector>
 
+#include "check_experiment.h"
 #include "regcal/core/allocator.h"
 #include "regcal/core/error.h"
 #include "regcal/core/scan_grid.h"
@@ -956,6 +957,7 @@ int main(int argc, char** argv) {
   using namespace regcal;
   KeepImageBuffersInHeap();  // as the CLI does
   SetWarningsEnabled(false);
+  if (argc > 1 && std::string(argv[1]) == "check") return CheckExperimentMain(argc - 1, argv + 1);
   CLI::App app{"regcal accuracy experiments on synthetic scenes"};
   app.require_subcommand(1);
   SynthOptions synth;

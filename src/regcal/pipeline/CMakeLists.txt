@@ -1,6 +1,10 @@
 # Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
-regcal_layer(pipeline)
+regcal_layer(pipeline PRIVATE nlohmann_json::nlohmann_json)
 
 regcal_test_labels(pipeline LABELS accuracy TESTS
   RecordingCalibration.GenericMasksAndAWholeSweepGiveThePose
-  RecordingCalibration.JointFramesOfOneRigBeatEachFrameAlone)
+  RecordingCalibration.JointFramesOfOneRigBeatEachFrameAlone
+  CalibrationCheckTest.TruthIsConsistent
+  CalibrationCheckTest.OneDegreeIsFlaggedAboutTheRightAxis
+  CalibrationCheckTest.TwentyCentimetresAreFlaggedAlongTheRightAxis
+  CalibrationCheckTest.RegionAgreementIsMeasuredWithMasks)

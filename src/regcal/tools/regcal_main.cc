@@ -10,6 +10,7 @@
 #include "regcal/core/error.h"
 #include "regcal/io/atomic_file.h"
 #include "regcal/io/calibanything_folder.h"
+#include "regcal/tools/check_command.h"
 #include "regcal/tools/commands.h"
 #include "regcal/tools/fuse_command.h"
 #include "regcal/tools/recording_command.h"
@@ -212,7 +213,26 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   add_kitti_options(fuse_cmd);
 
+  // regcal check
+  CheckCommand check;
+  std::string check_folder;
+  auto* check_cmd = app.add_subcommand(
+      "check", "is this calibration right? a verdict from the frames, per frame and over them");
+  check_cmd->add_option("folder", check_folder, "a CalibAnything folder (instead of the files)");
+  check_cmd->add_option("--camera", check.camera,
+                        "camera file (JSON, calib.txt, calib_results.txt)");
+  check_cmd->add_option("--calibration", check.calibration,
+                        "calibration.json or any file with cam_from_lidar");
+  check_cmd->add_option("--cloud", check.clouds, "lidar sweep, per frame (in time order)");
+  check_cmd->add_option("--image", check.images, "camera image, per frame");
+  check_cmd->add_option("--masks", check.masks, "folder of PNG masks, per frame (optional)");
+  check_cmd->add_option("-o,--output", check.output_dir, "output folder")->required();
+  check_cmd->add_option("--kitti-camera", kitti_camera, kitti_camera_help)
+      ->check(CLI::Range(0, 3))
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  check.kitti.camera = kitti_camera;
   kitti.rectified = !kitti_unrectified;
   recording.kitti = kitti;
   calibrate.kitti = kitti;
@@ -282,6 +302,15 @@ int main(int argc, char** argv) {
         if (!initial.empty()) calibrate.initial = initial;
         RunCalibrate(calibrate, std::cout);
       }
+    } else if (check_cmd->parsed()) {
+      if (!check_folder.empty()) {
+        if (!check.clouds.empty() || !check.images.empty() || !check.camera.empty())
+          throw Error("check: give either a CalibAnything folder or --camera/--cloud/--image");
+        UseCalibAnythingFolderForCheck(ReadCalibAnythingFolder(check_folder, check.kitti), &check);
+      } else if (check.camera.empty()) {
+        throw Error("check: give --camera (or a CalibAnything folder)");
+      }
+      RunCheck(check, std::cout);
     } else if (fuse_cmd->parsed()) {
       RunFuse(fuse, std::cout);
     } else if (eval_cmd->parsed()) {

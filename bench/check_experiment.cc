@@ -1,0 +1,278 @@
+// Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
+#include "check_experiment.h"
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "regcal/core/error.h"
+#include "regcal/io/calibanything_folder.h"
+#include "regcal/pipeline/calibration_check.h"
+#include "regcal/synth/driving_scene.h"
+#include "regcal/tools/fuse_command.h"
+#include "regcal/tools/recording_command.h"
+
+namespace regcal {
+namespace {
+
+Eigen::Vector3d RandomUnit(std::mt19937* rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Vector3d v(n(*rng), n(*rng), n(*rng));
+  return v.normalized();
+}
+
+// The perturbation P of a pose T (checked: P T): a rotation by angle_deg
+// about a random axis, the camera centre moved by distance_m in a random
+// direction (camera axes), as a correction vector.
+CorrectionVector RandomPerturbation(double angle_deg, double distance_m, std::mt19937* rng) {
+  CorrectionVector p;
+  p.head<3>() = angle_deg * RandomUnit(rng);
+  p.tail<3>() = distance_m * RandomUnit(rng);
+  return p;
+}
+
+CheckFrame FrameOfScene(const DrivingScene& scene, bool masks, const std::string& name) {
+  CheckFrame frame;
+  frame.name = name;
+  frame.cloud = scene.cloud;
+  frame.image = scene.image;
+  if (masks) {
+    frame.mask_names = scene.mask_names;
+    frame.masks = scene.masks;
+  }
+  return frame;
+}
+
+struct Tally {
+  int cases = 0, flag_cases = 0, flagged = 0, truth_cases = 0, truth_consistent = 0;
+  int truth_not_checkable = 0, corrected = 0, not_checkable = 0;
+  double time_ms = 0.0, max_ms = 0.0;
+};
+
+void Print(const char* label, const Tally& t) {
+  std::printf(
+      "%s: %d cases; flagged %d / %d (%.1f %%) of >= 0.5 deg or >= 10 cm; truth consistent "
+      "%d / %d (%.1f %%, %d not checkable); correction within half %d / %d flagged (%.1f %%); "
+      "not checkable %d; %.0f ms mean, %.0f ms max per frame\n",
+      label, t.cases, t.flagged, t.flag_cases, 100.0 * t.flagged / std::max(1, t.flag_cases),
+      t.truth_consistent, t.truth_cases, 100.0 * t.truth_consistent / std::max(1, t.truth_cases),
+      t.truth_not_checkable, t.corrected, t.flagged, 100.0 * t.corrected / std::max(1, t.flagged),
+      t.not_checkable, t.time_ms / std::max(1, t.cases), t.max_ms);
+}
+
+// Many streets x the perturbations (0, 0.3, 1, 3 deg about random
+// axes x 0, 5, 20 cm in random directions).
+int Synthetic(int scenes, int first_seed, bool masks, int width, bool verbose) {
+  const double angles[] = {0.0, 0.3, 1.0, 3.0};
+  const double distances[] = {0.0, 0.05, 0.2};
+  const DrivingSensor sensors[] = {DrivingSensor::kPandar64, DrivingSensor::kVlp16};
+  const char* cameras[] = {"pinhole", "fisheye"};
+  Tally all;
+  Tally by_kind[2][2];
+  CheckOptions options;
+  for (int s = first_seed; s < first_seed + scenes; ++s) {
+    DrivingSceneOptions o;
+    o.seed = static_cast<uint64_t>(s);
+    const int sensor = (s / 2) % 2, camera = s % 2;
+    o.sensor = sensors[sensor];
+    o.camera = cameras[camera];
+    o.width = width;
+    o.height = width * 5 / 8;
+    const DrivingScene scene = GenerateDrivingScene(o);
+    const CheckFrame frame = FrameOfScene(scene, masks, "seed " + std::to_string(s));
+    std::mt19937 rng(static_cast<unsigned>(1000 + s));
+    for (double a : angles)
+      for (double d : distances) {
+        const CorrectionVector p = RandomPerturbation(a, d, &rng);
+        const Rigid3d checked = CorrectionTransform(p) * scene.cam_from_lidar;
+        const FrameCheck r = CheckFrameCalibration(scene.camera, frame, checked, options);
+        const bool should_flag = a >= 0.5 || d >= 0.1;
+        const bool truth = a == 0 && d == 0;
+        const CheckVerdict v = r.judgement.verdict;
+        const double rot = RotationErrorDeg(r.judgement.cam_from_lidar, scene.cam_from_lidar);
+        const double cen = CentreError(r.judgement.cam_from_lidar, scene.cam_from_lidar);
+        // Within half: each perturbed component halved, an unperturbed one
+        // within half the flagging thresholds (0.25 deg, 5 cm).
+        const bool within = rot <= (a > 0 ? 0.5 * a : 0.25) && cen <= (d > 0 ? 0.5 * d : 0.05);
+        for (Tally* t : {&all, &by_kind[sensor][camera]}) {
+          ++t->cases;
+          t->time_ms += r.time_ms;
+          t->max_ms = std::max(t->max_ms, r.time_ms);
+          t->not_checkable += v == CheckVerdict::kNotCheckable;
+          if (should_flag) {
+            ++t->flag_cases;
+            if (v == CheckVerdict::kOff) {
+              ++t->flagged;
+              t->corrected += within;
+            }
+          }
+          if (truth) {
+            ++t->truth_cases;
+            t->truth_consistent += v == CheckVerdict::kConsistent;
+            t->truth_not_checkable += v == CheckVerdict::kNotCheckable;
+          }
+        }
+        if (verbose && truth) {
+          for (int k = 0; k < 6; ++k) {
+            std::printf("  %s:", CorrectionAxisName(k));
+            for (size_t i = 0; i < r.sensitivity[k].offset.size(); ++i)
+              std::printf(" %+.2f:%.3f/%.3f", r.sensitivity[k].offset[i],
+                          r.sensitivity[k].edge_cost_px[i],
+                          r.sensitivity[k].occlusion_consistency[i]);
+            std::printf("\n");
+          }
+        }
+        if (verbose)
+          std::printf(
+              "seed %d %s %s %.1f deg %.2f m: %s; corrected to %.3f deg %.3f m; sigma "
+              "%.3f %.3f %.3f deg %.3f %.3f %.3f m; %d edges; %.0f ms; %s\n",
+              s, DrivingSensorName(o.sensor).c_str(), o.camera.c_str(), a, d, CheckVerdictName(v),
+              rot, cen, r.judgement.sigma[0], r.judgement.sigma[1], r.judgement.sigma[2],
+              r.judgement.sigma[3], r.judgement.sigma[4], r.judgement.sigma[5],
+              r.at_pose.edge_points, r.time_ms, r.judgement.message.c_str());
+      }
+    std::fflush(stdout);
+  }
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b) {
+      const std::string label = DrivingSensorName(sensors[a]) + " " + cameras[b];
+      Print(label.c_str(), by_kind[a][b]);
+    }
+  Print("all", all);
+  return 0;
+}
+
+// A bundled real frame at its producers' reference and with 1 deg about
+// each single camera axis (both signs).
+int Real(const std::vector<std::string>& folders, bool masks) {
+  CheckOptions options;
+  for (const std::string& folder : folders) {
+    const CalibAnythingFolder data = ReadCalibAnythingFolder(folder);
+    const Rigid3d reference = data.reference_cam_from_lidar.value_or(data.initial_cam_from_lidar);
+    const CalibAnythingFrame& f = data.frames.at(0);
+    CheckFrame frame;
+    frame.name = f.cloud_path;
+    frame.cloud = ReadPointCloud(f.cloud_path);
+    frame.image = ReadCameraImage(f.image_path, data.camera, data.calib_path);
+    if (masks) {
+      std::vector<std::string> skipped;
+      ReadMaskFolder(f.mask_folder, data.camera.width, data.camera.height, &frame.mask_names,
+                     &frame.masks, &skipped);
+    }
+    std::printf("%s (%s reference)\n", folder.c_str(),
+                data.reference_cam_from_lidar ? "T_lidar_to_cam_gt" : "calib.txt");
+    for (int k = -1; k < 3; ++k)
+      for (int sign : {1, -1}) {
+        if (k < 0 && sign < 0) continue;
+        CorrectionVector p = CorrectionVector::Zero();
+        if (k >= 0) p[k] = sign * 1.0;
+        const FrameCheck r =
+            CheckFrameCalibration(data.camera, frame, CorrectionTransform(p) * reference, options);
+        int largest = 0;
+        for (int i = 1; i < 6; ++i)
+          if (std::abs(r.judgement.correction[i]) /
+                  (i < 3 ? options.tolerance_deg : options.tolerance_m) >
+              std::abs(r.judgement.correction[largest]) /
+                  (largest < 3 ? options.tolerance_deg : options.tolerance_m))
+            largest = i;
+        std::printf(
+            "  %s: %s; correction rx %+.3f ry %+.3f rz %+.3f deg tx %+.3f ty %+.3f tz %+.3f m "
+            "(sigma %.3f %.3f %.3f deg %.3f %.3f %.3f m), largest %s; back to %.3f deg / %.3f m "
+            "of the reference; edges %d; E %.2f -> %.2f px; %.0f ms\n    %s\n",
+            k < 0 ? "reference"
+                  : (std::string(sign > 0 ? "+1 deg " : "-1 deg ") + CorrectionAxisName(k)).c_str(),
+            CheckVerdictName(r.judgement.verdict), r.judgement.correction[0],
+            r.judgement.correction[1], r.judgement.correction[2], r.judgement.correction[3],
+            r.judgement.correction[4], r.judgement.correction[5], r.judgement.sigma[0],
+            r.judgement.sigma[1], r.judgement.sigma[2], r.judgement.sigma[3], r.judgement.sigma[4],
+            r.judgement.sigma[5], CorrectionAxisName(largest),
+            RotationErrorDeg(r.judgement.cam_from_lidar, reference),
+            CentreError(r.judgement.cam_from_lidar, reference), r.at_pose.edge_points,
+            r.at_pose.edge_cost_px, r.at_correction.edge_cost_px, r.time_ms,
+            r.judgement.message.c_str());
+        std::fflush(stdout);
+      }
+  }
+  return 0;
+}
+
+// A recording of `frames` streets (one rig) whose true pose turns by
+// step_deg about a random axis after frame `step_after`; the calibration
+// checked is the first pose.
+int Drift(int frames, int step_after, double step_deg, int first_seed, int width) {
+  std::mt19937 rng(77);
+  const Eigen::Vector3d axis = RandomUnit(&rng);
+  CorrectionVector step = CorrectionVector::Zero();
+  step.head<3>() = step_deg * axis;
+  std::vector<CheckFrame> set;
+  Rigid3d rig;
+  for (int f = 0; f < frames; ++f) {
+    DrivingSceneOptions o;
+    o.seed = static_cast<uint64_t>(first_seed + f);
+    o.sensor = DrivingSensor::kVlp16;
+    o.camera = "pinhole";
+    o.width = width;
+    o.height = width * 5 / 8;
+    if (f == 0) rig = GenerateDrivingScene(o).cam_from_lidar;
+    o.cam_from_lidar = f < step_after ? rig : CorrectionTransform(step) * rig;
+    set.push_back(FrameOfScene(GenerateDrivingScene(o), false, "frame " + std::to_string(f + 1)));
+  }
+  DrivingSceneOptions o;
+  o.width = width;
+  o.height = width * 5 / 8;
+  o.camera = "pinhole";
+  const Camera camera = GenerateDrivingScene(o).camera;
+  const SetCheck r = CheckCalibration(camera, set, rig, CheckOptions());
+  for (size_t f = 0; f < r.frames.size(); ++f)
+    std::printf("frame %zu: %s, rx %+.3f ry %+.3f rz %+.3f deg\n", f + 1,
+                CheckVerdictName(r.frames[f].judgement.verdict),
+                r.frames[f].judgement.correction[0], r.frames[f].judgement.correction[1],
+                r.frames[f].judgement.correction[2]);
+  for (const DriftStep& s : r.steps)
+    std::printf("step between frames %d and %d (z %.1f)\n", s.before + 1, s.before + 2, s.z);
+  std::printf("set: %s; %s\n", CheckVerdictName(r.judgement.verdict), r.judgement.message.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int CheckExperimentMain(int argc, char** argv) {
+  CLI::App app{"regcal check experiments"};
+  app.require_subcommand(1);
+  int scenes = 40, first_seed = 1, width = 1280;
+  bool masks = false, verbose = false;
+  auto* synth = app.add_subcommand("synthetic", "many streets x known perturbations");
+  synth->add_option("--scenes", scenes);
+  synth->add_option("--first-seed", first_seed);
+  synth->add_option("--width", width, "pinhole image width (height 5/8 of it)");
+  synth->add_flag("--masks", masks, "with the scenes' masks (region agreement)");
+  synth->add_flag("--verbose", verbose, "one line per case");
+  auto* real = app.add_subcommand("real", "bundled real frames, reference and 1 deg off");
+  std::vector<std::string> folders = {"data/calibanything-ours1", "data/calibanything-ours2"};
+  real->add_option("--folder", folders);
+  real->add_flag("--masks", masks);
+  auto* drift = app.add_subcommand("drift", "a recording with a step of the pose");
+  int frames = 20, step_after = 10;
+  double step_deg = 1.0;
+  drift->add_option("--frames", frames);
+  drift->add_option("--step-after", step_after);
+  drift->add_option("--step", step_deg, "deg");
+  drift->add_option("--first-seed", first_seed);
+  drift->add_option("--width", width);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (synth->parsed()) return Synthetic(scenes, first_seed, masks, width, verbose);
+    if (real->parsed()) return Real(folders, masks);
+    if (drift->parsed()) return Drift(frames, step_after, step_deg, first_seed, width);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace regcal
