@@ -105,6 +105,8 @@ CorrectionVector SearchCorrection(const Camera& camera, const cv::Mat1f& distanc
         for (int sign : {-1, 1}) {
           CorrectionVector candidate = x;
           candidate[k] += sign * h;
+          const double limit = k < 3 ? options.max_rotation_deg : options.max_translation_m;
+          if (std::abs(candidate[k]) > limit) continue;
           const double cost = EdgeCost(camera, distance, edges, candidate, tau, left_out);
           --budget;
           if (cost < best - 1e-9) {

@@ -82,6 +82,10 @@ struct CheckOptions {
   double metres_per_degree = 0.05;
   double final_step_deg = 0.01;
   int max_evaluations = 6000;
+  // The search stays within these of the checked pose about (along) each
+  // axis: a pose farther off is "off" whatever the exact correction.
+  double max_rotation_deg = 5.0;
+  double max_translation_m = 0.5;
   // Its uncertainty: the delete-one-group jackknife over the edge points
   // grouped by image tiles (jackknife_groups groups of tiles of a
   // tiles x tiles grid), each group's answer searched from the full answer.
@@ -93,9 +97,9 @@ struct CheckOptions {
   double min_sigma_m = 0.005;
   // Verdict (per camera axis k): consistent when |c_k| <= max(z sigma_k,
   // tolerance); a direction whose sigma exceeds max_sigma cannot be judged.
-  double z = 3.0;
+  double z = 2.0;
   double tolerance_deg = 0.2;
-  double tolerance_m = 0.04;
+  double tolerance_m = 0.03;
   double max_sigma_deg = 0.3;
   double max_sigma_m = 0.06;
   // Region agreement: pairs found at the checked pose with masks this far
