@@ -116,16 +116,6 @@ int Synthetic(int scenes, int first_seed, bool masks, int width, bool verbose) {
             t->truth_not_checkable += v == CheckVerdict::kNotCheckable;
           }
         }
-        if (verbose && truth) {
-          for (int k = 0; k < 6; ++k) {
-            std::printf("  %s:", CorrectionAxisName(k));
-            for (size_t i = 0; i < r.sensitivity[k].offset.size(); ++i)
-              std::printf(" %+.2f:%.3f/%.3f", r.sensitivity[k].offset[i],
-                          r.sensitivity[k].edge_cost_px[i],
-                          r.sensitivity[k].occlusion_consistency[i]);
-            std::printf("\n");
-          }
-        }
         if (verbose)
           std::printf(
               "seed %d %s %s %.1f deg %.2f m: %s; corrected to %.3f deg %.3f m; sigma "
@@ -213,7 +203,7 @@ int Drift(int frames, int step_after, double step_deg, int first_seed, int width
   for (int f = 0; f < frames; ++f) {
     DrivingSceneOptions o;
     o.seed = static_cast<uint64_t>(first_seed + f);
-    o.sensor = DrivingSensor::kVlp16;
+    o.sensor = DrivingSensor::kPandar64;
     o.camera = "pinhole";
     o.width = width;
     o.height = width * 5 / 8;

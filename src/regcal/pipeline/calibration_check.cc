@@ -90,7 +90,7 @@ CorrectionVector SearchCorrection(const Camera& camera, const cv::Mat1f& distanc
                                   const EdgeSet& edges, const CorrectionVector& start,
                                   double first_step_deg, bool follow_tau, int left_out,
                                   const CheckOptions& options, double ppd, double base_tau,
-                                  int* evaluations) {
+                                  int* evaluations, int parameters = 6) {
   CorrectionVector x = start;
   int budget = options.max_evaluations;
   for (double step = first_step_deg; step >= options.final_step_deg * 0.999 && budget > 0;
@@ -100,7 +100,7 @@ CorrectionVector SearchCorrection(const Camera& camera, const cv::Mat1f& distanc
     --budget;
     for (bool moved = true; moved && budget > 0;) {
       moved = false;
-      for (int k = 0; k < 6 && budget > 0; ++k) {
+      for (int k = 0; k < parameters && budget > 0; ++k) {
         const double h = k < 3 ? step : step * options.metres_per_degree;
         for (int sign : {-1, 1}) {
           CorrectionVector candidate = x;
@@ -469,8 +469,26 @@ FrameCheck CheckFrameCalibration(const Camera& camera, const CheckFrame& frame,
   CorrectionVector c = CorrectionVector::Zero(), sigma = CorrectionVector::Zero();
   std::array<bool, 6> judged{};
   if (reason.empty()) {
-    c = SearchCorrection(camera, distance, edges, CorrectionVector::Zero(), options.search_step_deg,
-                         true, -1, options, ppd, tau, &out.evaluations);
+    // A coarse search (the basin of a pose some degrees off) and a fine one
+    // (a pose near right, which the coarse levels' wide tau may lead astray);
+    // the answer is the one of lower E at the final tau.
+    // The rotation alone first, from steps of search_step_deg (a pose some
+    // degrees off: near and far edges move alike), then all six from an
+    // eighth of that; and all six from the pose with the small steps alone
+    // (a pose near right, which the coarse levels' wide tau may lead
+    // astray). The answer is the one of lower E at the final tau.
+    CorrectionVector coarse =
+        SearchCorrection(camera, distance, edges, CorrectionVector::Zero(), options.search_step_deg,
+                         true, -1, options, ppd, tau, &out.evaluations, 3);
+    coarse = SearchCorrection(camera, distance, edges, coarse, 0.125 * options.search_step_deg,
+                              true, -1, options, ppd, tau, &out.evaluations);
+    const CorrectionVector fine = SearchCorrection(
+        camera, distance, edges, CorrectionVector::Zero(), 0.125 * options.search_step_deg, true,
+        -1, options, ppd, tau, &out.evaluations);
+    c = EdgeCost(camera, distance, edges, coarse, tau) <
+                EdgeCost(camera, distance, edges, fine, tau)
+            ? coarse
+            : fine;
     // Delete-one-group jackknife about the answer.
     std::vector<CorrectionVector> answers;
     for (int g = 0; g < groups; ++g) {

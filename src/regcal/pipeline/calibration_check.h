@@ -81,11 +81,11 @@ struct CheckOptions {
   double search_step_deg = 1.0;
   double metres_per_degree = 0.05;
   double final_step_deg = 0.01;
-  int max_evaluations = 6000;
+  int max_evaluations = 2000;
   // The search stays within these of the checked pose about (along) each
   // axis: a pose farther off is "off" whatever the exact correction.
   double max_rotation_deg = 5.0;
-  double max_translation_m = 0.5;
+  double max_translation_m = 0.3;
   // Its uncertainty: the delete-one-group jackknife over the edge points
   // grouped by image tiles (jackknife_groups groups of tiles of a
   // tiles x tiles grid), each group's answer searched from the full answer.
@@ -97,11 +97,11 @@ struct CheckOptions {
   double min_sigma_m = 0.005;
   // Verdict (per camera axis k): consistent when |c_k| <= max(z sigma_k,
   // tolerance); a direction whose sigma exceeds max_sigma cannot be judged.
-  double z = 2.0;
+  double z = 1.5;
   double tolerance_deg = 0.2;
   double tolerance_m = 0.03;
-  double max_sigma_deg = 0.3;
-  double max_sigma_m = 0.06;
+  double max_sigma_deg = 0.4;
+  double max_sigma_m = 0.08;
   // Region agreement: pairs found at the checked pose with masks this far
   // (as an image shift, degrees) from each projected segment.
   PairingOptions pairing;
