@@ -577,17 +577,23 @@ std::vector<DriftStep> FindDriftSteps(const std::vector<FrameCheck>& frames,
     for (int split = lo + 2; split <= hi - 2; ++split) {
       DriftStep step;
       for (int k = 0; k < 6; ++k) {
-        auto stats = [&](int a, int b, double* mean, double* se) {
-          double m = 0, s2 = 0, v = 0;
-          for (int i = a; i < b; ++i) m += frames[usable[i]].judgement.correction[k];
-          m /= (b - a);
+        // Robust to a frame whose search went astray: the median and
+        // 1.4826 times the median absolute deviation, the median's standard
+        // error taken as 1.25 sigma / sqrt(n).
+        auto stats = [&](int a, int b, double* centre, double* se) {
+          std::vector<double> values, deviations;
+          double s2 = 0;
           for (int i = a; i < b; ++i) {
             const auto& j = frames[usable[i]].judgement;
+            values.push_back(j.correction[k]);
             s2 += j.sigma[k] * j.sigma[k];
-            v += (j.correction[k] - m) * (j.correction[k] - m);
           }
-          *mean = m;
-          *se = std::max(s2 / (b - a), v / std::max(1, b - a - 1)) / (b - a);
+          const double m = Median(values);
+          for (double v : values) deviations.push_back(std::abs(v - m));
+          const double spread = 1.4826 * Median(deviations);
+          const int n = b - a;
+          *centre = m;
+          *se = 1.5625 * std::max(s2 / n, spread * spread) / n;
         };
         double ma, sa, mb, sb;
         stats(lo, split, &ma, &sa);

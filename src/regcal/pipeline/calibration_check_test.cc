@@ -172,6 +172,12 @@ TEST(DriftSteps, StepIsFoundWhereItIs) {
   ASSERT_EQ(steps.size(), 1u);
   EXPECT_EQ(steps[0].before, 9);  // frames 10 and 11 (1-based)
   EXPECT_NEAR(steps[0].change[1], -1.0, 0.1);
+  // A frame whose search went astray, right after the step, moves it not.
+  frames[10].judgement.correction[2] = -3.8;
+  const std::vector<DriftStep> with_outlier = FindDriftSteps(frames, options);
+  ASSERT_EQ(with_outlier.size(), 1u);
+  EXPECT_EQ(with_outlier[0].before, 9);
+  frames[10].judgement.correction[2] = 0.0;
   // Without the step, none.
   for (int f = 10; f < 20; ++f) frames[f].judgement.correction[1] += 1.0;
   EXPECT_TRUE(FindDriftSteps(frames, options).empty());
