@@ -666,7 +666,7 @@ SetCheck CheckCalibration(const Camera& camera, const std::vector<CheckFrame>& f
     out.judgement.verdict = CheckVerdict::kOff;
     std::string where;
     for (const DriftStep& s : out.steps)
-      where += (where.empty() ? "" : ", ") + std::to_string(s.before + 1) + " to " +
+      where += (where.empty() ? "" : ", ") + std::to_string(s.before + 1) + " and " +
                std::to_string(s.before + 2);
     out.judgement.message = "the preferred correction steps between frames " + where +
                             " (a mount that moved); after the last step: " + out.judgement.message;
