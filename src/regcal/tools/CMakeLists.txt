@@ -12,3 +12,4 @@ regcal_test_labels(tools LABELS cli accuracy TESTS
   RecordingCli.SecondBundledFrameFromThreeDegreesPerAxis
   UserFilesCli.BundledFolderCalibratesFromItsExtrinsicOrFromInitial
   UserFilesCli.KittiRawFrameCalibratesFromItsUnrectifiedCamera)
+regcal_test_labels(tools LABELS browser cli TESTS CheckCommandTest.CheckHtmlInBrowser)

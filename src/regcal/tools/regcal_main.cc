@@ -210,16 +210,14 @@ int main(int argc, char** argv) {
   check_cmd->add_option("--image", check.images, "camera image, per frame");
   check_cmd->add_option("--masks", check.masks, "folder of PNG masks, per frame (optional)");
   check_cmd->add_option("-o,--output", check.output_dir, "output folder")->required();
-  check_cmd->add_option("--kitti-camera", kitti_camera, kitti_camera_help)
-      ->check(CLI::Range(0, 3))
-      ->capture_default_str();
+  add_kitti_options(check_cmd);
 
   CLI11_PARSE(app, argc, argv);
-  check.kitti.camera = kitti_camera;
   kitti.rectified = !kitti_unrectified;
   recording.kitti = kitti;
   calibrate.kitti = kitti;
   fuse.kitti = kitti;
+  check.kitti = kitti;
   InstallInterruptCleanup();
   try {
     if (synth_cmd->parsed() && world == "driving") {
