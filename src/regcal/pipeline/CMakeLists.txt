@@ -6,5 +6,6 @@ regcal_test_labels(pipeline LABELS accuracy TESTS
   RecordingCalibration.JointFramesOfOneRigBeatEachFrameAlone
   CalibrationCheckTest.TruthIsConsistent
   CalibrationCheckTest.OneDegreeIsFlaggedAboutTheRightAxis
+  CalibrationCheckTest.TenCentimetresAreFlaggedAlongTheRightAxis
   CalibrationCheckTest.TwentyCentimetresAreFlaggedAlongTheRightAxis
   CalibrationCheckTest.RegionAgreementIsMeasuredWithMasks)

@@ -97,7 +97,7 @@ struct CheckOptions {
   double min_sigma_m = 0.005;
   // Verdict (per camera axis k): consistent when |c_k| <= max(z sigma_k,
   // tolerance); a direction whose sigma exceeds max_sigma cannot be judged.
-  double z = 1.5;
+  double z = 1.0;
   double tolerance_deg = 0.2;
   double tolerance_m = 0.03;
   double max_sigma_deg = 0.4;

@@ -92,9 +92,17 @@ TEST_F(CalibrationCheckTest, OneDegreeIsFlaggedAboutTheRightAxis) {
   }
 }
 
-// 10 cm along x alone is found (a correction of 7.4 cm) but lies within 1.5
-// sigma_tx on this street, so it is not flagged (docs/benchmarks.md,
-// "Check"); 20 cm is.
+TEST_F(CalibrationCheckTest, TenCentimetresAreFlaggedAlongTheRightAxis) {
+  const CheckOptions options;
+  CorrectionVector p = CorrectionVector::Zero();
+  p[3] = 0.1;  // the camera centre 10 cm to the right
+  const Rigid3d checked = CorrectionTransform(p) * scene_->cam_from_lidar;
+  const FrameCheck r = CheckFrameCalibration(scene_->camera, Frame(), checked, options);
+  EXPECT_EQ(r.judgement.verdict, CheckVerdict::kOff) << r.judgement.message;
+  EXPECT_EQ(LargestAxis(r.judgement, options), 3) << r.judgement.message;
+  EXPECT_LT(CentreError(r.judgement.cam_from_lidar, scene_->cam_from_lidar), 0.05);
+}
+
 TEST_F(CalibrationCheckTest, TwentyCentimetresAreFlaggedAlongTheRightAxis) {
   const CheckOptions options;
   CorrectionVector p = CorrectionVector::Zero();
