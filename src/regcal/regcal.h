@@ -11,6 +11,8 @@
 // - the scene solve (Calibrate: region pairs to cam_from_lidar with its
 //   uncertainty) and the recording solve (CalibrateRecording: sweeps, images
 //   and generic masks, paired automatically);
+// - the check of any calibration on the user's frames (CheckCalibration:
+//   a verdict, the preferred correction and its sigma, drift over frames);
 // - fusion (occlusion-aware colouring of a sweep, overlays, report.html).
 // The module headers below stay includable one by one; the others in the
 // tree are internal to the library and may change.
@@ -35,6 +37,7 @@
 #include "regcal/io/mesh_io.h"
 #include "regcal/io/scene_io.h"
 #include "regcal/io/scene_loader.h"
+#include "regcal/pipeline/calibration_check.h"
 #include "regcal/pipeline/recording_calibration.h"
 #include "regcal/region/lidar_region.h"
 #include "regcal/region/region_pair.h"
