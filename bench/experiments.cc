@@ -558,7 +558,7 @@ void DrivingExperiment(const DrivingSceneOptions& base, int seeds, int first_see
     frame.cloud_path = "scene " + std::to_string(s);
     frame.cloud = scene.cloud;
     frame.mask_names = scene.mask_names;
-    frame.masks = scene.masks;
+    for (const cv::Mat1b& m : scene.masks) frame.masks.emplace_back(m);
     Rigid3d answer = scene.initial_cam_from_lidar;
     std::string note;
     int pairs = 0;
@@ -826,8 +826,9 @@ void EdgeExperiment(const std::string& folder, int draws, double angle_deg, doub
   const std::vector<DepthEdgePoint> edges = FindDepthEdges(frame.cloud.xyz, grid);
   std::vector<Eigen::Vector3d> edge_points;
   for (const auto& e : edges) edge_points.push_back(e.position);
-  const cv::Mat1f distance =
-      MaskOutlineDistance(frame.masks, cv::Size(camera.width, camera.height));
+  std::vector<cv::Mat1b> full_masks;
+  for (const CompactMask& m : frame.masks) full_masks.push_back(m.Full());
+  const cv::Mat1f distance = MaskOutlineDistance(full_masks, cv::Size(camera.width, camera.height));
   const double prep_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s; %zu depth edge points; preparation %.0f ms\n", grid.Describe().c_str(),

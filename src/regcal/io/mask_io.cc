@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <vector>
@@ -106,6 +107,16 @@ cv::Mat1b ReadMask(const std::string& path, int width, int height, int label, bo
     throw Error(s.str());
   }
   const int channels = image.channels();
+  if (label <= 0 && channels == 1 && image.depth() == CV_8U) {
+    // One pass, in place: nonzero = inside.
+    cv::Mat1b inside(image);
+    cv::compare(inside, 0, inside, cv::CMP_NE);
+    if (!allow_empty && cv::countNonZero(inside) == 0) {
+      throw Error("mask '" + path + "' is empty (no nonzero pixel); a mask marks its region " +
+                  "with nonzero pixels");
+    }
+    return inside;
+  }
   std::vector<cv::Mat> planes;
   cv::split(image, planes);
   if (channels == 4) planes.pop_back();  // alpha is not a region
@@ -130,6 +141,60 @@ cv::Mat1b ReadMask(const std::string& path, int width, int height, int label, bo
                 "with nonzero pixels");
   }
   return inside;
+}
+
+void ReadMaskFolder(const std::string& folder, int width, int height,
+                    std::vector<std::string>* names, std::vector<CompactMask>* masks,
+                    std::vector<std::string>* skipped) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    throw Error("masks folder '" + folder + "' does not exist or is not a folder; give the " +
+                "folder of PNG masks (nonzero = inside) made from the image");
+  }
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (!entry.is_regular_file()) continue;
+    std::string ext = entry.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (ext == ".png") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    throw Error("masks folder '" + folder + "' holds no PNG file; give one PNG mask per " +
+                "segment (e.g. Segment Anything's output), nonzero = inside");
+  }
+  // PNG decoding is most of a folder's reading time: in parallel, each full
+  // image dropped once cropped to its box.
+  std::vector<CompactMask> decoded(files.size());
+  std::vector<std::string> failed(files.size());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(files.size())), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      try {
+        const cv::Mat1b full = ReadMask(files[i].string(), 0, 0, 0, /*allow_empty=*/true);
+        if (full.cols != width || full.rows != height) {
+          failed[i] = "mask '" + files[i].string() + "' is " + std::to_string(full.cols) + "x" +
+                      std::to_string(full.rows) + " pixels but the image is " +
+                      std::to_string(width) + "x" + std::to_string(height) +
+                      "; give masks made from this image at its full resolution";
+          continue;
+        }
+        decoded[i] = CompactMask(full);
+      } catch (const std::exception& e) {
+        failed[i] = e.what();
+        if (failed[i].empty()) failed[i] = "mask '" + files[i].string() + "' cannot be read";
+      }
+    }
+  });
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (!failed[i].empty()) throw Error(failed[i]);
+    if (decoded[i].empty()) {
+      if (skipped) skipped->push_back(files[i].filename().string() + ": empty mask");
+      continue;
+    }
+    names->push_back(files[i].stem().string());
+    masks->push_back(std::move(decoded[i]));
+  }
 }
 
 void WriteMaskPng(const std::string& path, const cv::Mat1b& mask) {

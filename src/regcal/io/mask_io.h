@@ -3,6 +3,9 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
+
+#include "regcal/region/compact_mask.h"
 
 namespace regcal {
 
@@ -16,6 +19,15 @@ namespace regcal {
 // packs at most 1032:1) are refused without allocating the image.
 cv::Mat1b ReadMask(const std::string& path, int width, int height, int label = 0,
                    bool allow_empty = false);
+// The PNG files of a folder (sorted by name), read as masks of width x height
+// (ReadMask), each kept as the crop of its bounding box; empty masks are left
+// out and named in `skipped` (when given). Decoded in parallel, each file
+// once; at most one full-size image per thread is held at a time. Throws
+// regcal::Error naming the folder or the first bad file (in name order).
+void ReadMaskFolder(const std::string& folder, int width, int height,
+                    std::vector<std::string>* names, std::vector<CompactMask>* masks,
+                    std::vector<std::string>* skipped);
+
 // 8-bit PNG, written atomically.
 void WriteMaskPng(const std::string& path, const cv::Mat1b& mask);
 // Any image (8-bit, 1 or 3 channels), written atomically; format by extension.

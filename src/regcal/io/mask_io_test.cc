@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "regcal/io/atomic_file.h"
 #include "regcal/io/io_test_util.h"
 
 namespace regcal {
@@ -138,6 +139,55 @@ TEST(MaskIo, HugePngHeaderIsRefusedBeforeDecoding) {
   // The control: the same file with its true size reads.
   test::WriteFile(path, PngClaiming(8, 8));
   EXPECT_EQ(cv::countNonZero(ReadMask(path, 8, 8)), 64);
+}
+
+TEST(MaskFolder, ReadsEveryPngInNameOrderCroppedToItsBox) {
+  TempDir dir;
+  std::vector<cv::Mat1b> written;
+  for (int k = 0; k < 5; ++k) {
+    cv::Mat1b mask = cv::Mat1b::zeros(48, 64);
+    cv::rectangle(mask, cv::Rect(3 + 9 * k, 2 + 5 * k, 6 + k, 4 + 2 * k), cv::Scalar(255),
+                  cv::FILLED);
+    written.push_back(mask);
+    WriteMaskPng(dir / ("m" + std::to_string(4 - k) + ".png"), mask);  // names reverse the order
+  }
+  cv::imwrite(dir / "empty.png", cv::Mat1b::zeros(48, 64));
+  WriteTextFileAtomically(dir / "notes.txt", "not a mask");
+  std::vector<std::string> names, skipped;
+  std::vector<CompactMask> masks;
+  ReadMaskFolder(dir.path().string(), 64, 48, &names, &masks, &skipped);
+  ASSERT_EQ(names, (std::vector<std::string>{"m0", "m1", "m2", "m3", "m4"}));
+  ASSERT_EQ(masks.size(), 5u);
+  ASSERT_EQ(skipped.size(), 1u);
+  EXPECT_CONTAINS(skipped[0], "empty.png");
+  for (int k = 0; k < 5; ++k) {
+    const cv::Mat1b& truth = written[4 - k];
+    EXPECT_EQ(masks[k].box(), cv::boundingRect(truth)) << names[k];
+    EXPECT_EQ(masks[k].bytes(), static_cast<size_t>(cv::boundingRect(truth).area()));
+    EXPECT_EQ(cv::countNonZero(masks[k].Full() != truth), 0) << names[k];
+  }
+}
+
+TEST(MaskFolder, NamesTheFolderOrTheFirstBadFile) {
+  TempDir dir;
+  std::vector<std::string> names;
+  std::vector<CompactMask> masks;
+  EXPECT_CONTAINS(
+      ErrorMessage([&]() { ReadMaskFolder(dir / "missing", 64, 48, &names, &masks, nullptr); }),
+      "does not exist");
+  std::filesystem::create_directories(dir / "none");
+  EXPECT_CONTAINS(
+      ErrorMessage([&]() { ReadMaskFolder(dir / "none", 64, 48, &names, &masks, nullptr); }),
+      "holds no PNG file");
+  std::filesystem::create_directories(dir / "bad");
+  WriteMaskPng(dir / "bad/a.png", MakeMask());
+  cv::imwrite(dir / "bad/b.png", cv::Mat1b(24, 32, uchar{255}));  // another size
+  WriteTextFileAtomically(dir / "bad/c.png", "not a png");
+  const std::string message =
+      ErrorMessage([&]() { ReadMaskFolder(dir / "bad", 64, 48, &names, &masks, nullptr); });
+  EXPECT_CONTAINS(message, "b.png");
+  EXPECT_CONTAINS(message, "32x24");
+  EXPECT_CONTAINS(message, "64x48");
 }
 
 }  // namespace

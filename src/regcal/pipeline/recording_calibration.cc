@@ -401,10 +401,10 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       cv::Mat1b footprint = ProjectedFootprint(camera, pose, pair.lidar, 1);
       if (offset.norm() > 0.5) footprint = ShiftedImage(footprint, offset);
       // The pair's masks (their union when several show parts of the surface).
-      cv::Mat1b pair_mask = frames[f].masks[match.mask];
-      if (!match.extra_masks.empty()) {
-        pair_mask = pair_mask.clone();
-        for (int m : match.extra_masks) pair_mask |= frames[f].masks[m];
+      cv::Mat1b pair_mask = frames[f].masks[match.mask].Full();
+      for (int m : match.extra_masks) {
+        const CompactMask& extra = frames[f].masks[m];
+        if (!extra.empty()) pair_mask(extra.box()) |= extra.crop();
       }
       auto holes = fs.mask_holes.find(match.mask);
       if (!match.extra_masks.empty()) {
@@ -531,9 +531,10 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
                   "(--masks) made from its image");
     }
     for (size_t m = 0; m < frame.masks.size(); ++m)
-      if (frame.masks[m].cols != camera.width || frame.masks[m].rows != camera.height)
-        throw Error("mask '" + frame.mask_names[m] + "' is " + std::to_string(frame.masks[m].cols) +
-                    "x" + std::to_string(frame.masks[m].rows) + " but the camera image is " +
+      if (frame.masks[m].cols() != camera.width || frame.masks[m].rows() != camera.height)
+        throw Error("mask '" + frame.mask_names[m] + "' is " +
+                    std::to_string(frame.masks[m].cols()) + "x" +
+                    std::to_string(frame.masks[m].rows()) + " but the camera image is " +
                     std::to_string(camera.width) + "x" + std::to_string(camera.height) +
                     "; give masks made from this camera's images, at full resolution");
     FrameSegments& fs = segmented[f];
@@ -541,7 +542,14 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     const ScanPattern sweep = EstimateScanPattern(frame.cloud.xyz, frame.cloud.ring);
     fs.meshing = WithSensorElevationLimits(options.meshing, sweep);
     fs.sweep = IndexSweepByAzimuth(frame.cloud.xyz, 0.3);
-    fs.pairing_masks = PreparePairingMasks(camera, frame.mask_names, frame.masks, options.pairing);
+    {
+      const auto masks_start = std::chrono::steady_clock::now();
+      fs.pairing_masks =
+          PreparePairingMasks(camera, frame.mask_names, frame.masks, options.pairing);
+      out.stage_ms.masks +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - masks_start)
+              .count();
+    }
     CompleteSegmentBoundaries(frame.cloud, sweep, options.segmentation.max_plane_distance, 2.5, 2,
                               &fs.segments);
     ExtendPlanesAcrossRingGaps(frame.cloud, options.segmentation.max_plane_distance, &fs.segments);
@@ -642,6 +650,7 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
   const PixelRays rays(camera);
   auto lap = start_time;
   Lap(&lap, &out.stage_ms.segments);
+  out.stage_ms.segments -= out.stage_ms.masks;
 
   // 2. Rounds of pairing, clipping and solving.
   SolveOptions solve = options.solve;

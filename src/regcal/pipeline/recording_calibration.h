@@ -17,6 +17,7 @@
 #include "regcal/core/point_cloud.h"
 #include "regcal/core/rigid3.h"
 #include "regcal/region/cloud_segments.h"
+#include "regcal/region/compact_mask.h"
 #include "regcal/region/lidar_region.h"
 #include "regcal/region/region_pairing.h"
 #include "regcal/region/scan_segments.h"
@@ -30,7 +31,8 @@ struct RecordingFrame {
   std::string image_path;  // may be empty
   PointCloud cloud;
   std::vector<std::string> mask_names;
-  std::vector<cv::Mat1b> masks;
+  // Kept as their bounding boxes' crops (memory grows with the masks' area).
+  std::vector<CompactMask> masks;
 };
 
 struct RecordingOptions {
@@ -159,11 +161,12 @@ struct RecordingCalibration {
   std::vector<Rigid3d> round_poses;
   // The rounds' answer, also when the start is returned (kept_initial).
   Rigid3d solved_cam_from_lidar;
-  // Where the time went (milliseconds): segmentation and meshing (with the
-  // masks' preparation), the rounds' pairing and clipping, their solves; the
-  // rest of report.solver.time_ms is the final clipping and overlap.
+  // Where the time went (milliseconds): segmentation and meshing, the masks'
+  // preparation for the pairing, the rounds' pairing and clipping, their
+  // solves; the rest of report.solver.time_ms is the final clipping, the
+  // jackknife and the overlap.
   struct {
-    double segments = 0, pairing = 0, solving = 0;
+    double segments = 0, masks = 0, pairing = 0, solving = 0;
   } stage_ms;
 };
 

@@ -48,7 +48,7 @@ RecordingFrame AsRecording(const SynthScene& scene, uint64_t seed) {
   std::shuffle(order.begin(), order.end(), std::mt19937(static_cast<unsigned>(seed)));
   for (size_t i : order) {
     frame.mask_names.push_back("sam_" + std::to_string(100 + i));
-    frame.masks.push_back(scene.regions[i].mask);
+    frame.masks.emplace_back(scene.regions[i].mask);
   }
   return frame;
 }
@@ -210,13 +210,14 @@ TEST(RecordingCalibration, APairThatDisagreesIsLeftOut) {
     RecordingFrame frame = AsRecording(scene, seed);
     size_t moved = 0;
     for (size_t m = 1; m < frame.masks.size(); ++m)
-      if (cv::countNonZero(frame.masks[m]) > cv::countNonZero(frame.masks[moved])) moved = m;
+      if (frame.masks[m].pixels() > frame.masks[moved].pixels()) moved = m;
     // Moved sideways by half its equivalent radius.
-    const double radius = std::sqrt(cv::countNonZero(frame.masks[moved]) / 3.14159);
+    const double radius = std::sqrt(frame.masks[moved].pixels() / 3.14159);
     const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 0.5 * radius, 0, 1, 0);
     cv::Mat1b mask;
-    cv::warpAffine(frame.masks[moved], mask, shift, frame.masks[moved].size(), cv::INTER_NEAREST);
-    frame.masks[moved] = mask;
+    cv::warpAffine(frame.masks[moved].Full(), mask, shift, frame.masks[moved].image_size(),
+                   cv::INTER_NEAREST);
+    frame.masks[moved] = CompactMask(mask);
     // At the answer the right pairs overlap within ~12 % here (delta), the
     // moved one by 18-27 %: the threshold between them (the default, 40 %,
     // is set for real masks and sparse rings).
@@ -280,15 +281,16 @@ TEST(RecordingCalibration, BadInputGetsOneClearMessage) {
       << message_of({scatter});
   // A mask of another size than the image, named.
   RecordingFrame resized = good;
-  resized.masks[2] = cv::Mat1b::zeros(300, 480);
+  resized.masks[2] = CompactMask(cv::Mat1b::zeros(300, 480));
   const std::string size_message = message_of({resized});
   EXPECT_NE(size_message.find(resized.mask_names[2]), std::string::npos) << size_message;
   EXPECT_NE(size_message.find("960x600"), std::string::npos) << size_message;
   // Masks that match nothing in the sweep: no pair.
   RecordingFrame elsewhere = good;
   for (auto& m : elsewhere.masks) {
-    m.setTo(0);
-    cv::rectangle(m, cv::Rect(0, 0, 60, 40), cv::Scalar(255), cv::FILLED);
+    cv::Mat1b corner = cv::Mat1b::zeros(m.image_size());
+    cv::rectangle(corner, cv::Rect(0, 0, 60, 40), cv::Scalar(255), cv::FILLED);
+    m = CompactMask(corner);
   }
   const std::string none = message_of({elsewhere});
   EXPECT_TRUE(none.find("no mask could be paired") != std::string::npos ||

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -13,7 +12,6 @@
 
 namespace regcal {
 namespace {
-
 
 std::string Percent(double f) {
   char buf[32];
@@ -131,6 +129,15 @@ cv::Mat1b ProjectedFootprint(const Camera& camera, const Rigid3d& cam_from_lidar
 PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::string>& mask_names,
                                  const std::vector<cv::Mat1b>& masks,
                                  const PairingOptions& options) {
+  std::vector<CompactMask> compact;
+  compact.reserve(masks.size());
+  for (const cv::Mat1b& m : masks) compact.emplace_back(m);
+  return PreparePairingMasks(camera, mask_names, compact, options);
+}
+
+PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::string>& mask_names,
+                                 const std::vector<CompactMask>& masks,
+                                 const PairingOptions& options) {
   PairingMasks prepared;
   const int s = std::max(1, options.grid_scale);
   const cv::Size grid_size((camera.width + s - 1) / s, (camera.height + s - 1) / s);
@@ -151,13 +158,13 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
   std::vector<double>& mask_thickness = prepared.thickness;
   for (size_t m = 0; m < num_masks; ++m) {
     const std::string& name = m < mask_names.size() ? mask_names[m] : std::to_string(m);
-    if (masks[m].cols != camera.width || masks[m].rows != camera.height) {
-      throw Error("mask '" + name + "' is " + std::to_string(masks[m].cols) + "x" +
-                  std::to_string(masks[m].rows) + " but the image is " +
+    if (masks[m].cols() != camera.width || masks[m].rows() != camera.height) {
+      throw Error("mask '" + name + "' is " + std::to_string(masks[m].cols()) + "x" +
+                  std::to_string(masks[m].rows()) + " but the image is " +
                   std::to_string(camera.width) + "x" + std::to_string(camera.height) +
                   "; give masks of the image's size (made from this image)");
     }
-    mask_pixels[m] = cv::countNonZero(masks[m]);
+    mask_pixels[m] = masks[m].pixels();
     if (mask_pixels[m] < options.min_mask_pixels) {
       prepared.rejected.push_back(
           {static_cast<int>(m), "too small (" + std::to_string(mask_pixels[m]) + " pixels, below " +
@@ -169,21 +176,23 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
     // (Both on the mask's bounding box, one pixel wider where the image
     // allows: the same contours and grid cells as on the whole image.)
     const cv::Rect image_rect(0, 0, camera.width, camera.height);
-    const cv::Rect box = cv::boundingRect(masks[m]);
+    const cv::Rect box = masks[m].box();
     {
       std::vector<std::vector<cv::Point>> contours;
       const cv::Rect padded =
           cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & image_rect;
-      cv::findContours(masks[m](padded).clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+      cv::findContours(masks[m].Region(padded), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
       double perimeter = 0.0;
       for (const auto& c : contours) perimeter += cv::arcLength(c, true);
       const double thickness = perimeter > 0 ? 2.0 * mask_pixels[m] / perimeter : 0.0;
       mask_thickness[m] = thickness;
       if (thickness < options.min_thickness_px) {
         prepared.rejected.push_back(
-            {static_cast<int>(m), "too thin (" + Fixed(thickness, 1) + " px across on average, "
-                                  "below " + Fixed(options.min_thickness_px, 0) +
-                                  "): its outline would decide everything"});
+            {static_cast<int>(m), "too thin (" + Fixed(thickness, 1) +
+                                      " px across on average, "
+                                      "below " +
+                                      Fixed(options.min_thickness_px, 0) +
+                                      "): its outline would decide everything"});
         continue;
       }
     }
@@ -194,13 +203,13 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
       const int x1 = std::min(camera.width, (box.x + box.width + s - 1) / s * s);
       const int y1 = std::min(camera.height, (box.y + box.height + s - 1) / s * s);
       cv::Mat resized;
-      cv::resize(masks[m](cv::Rect(x0, y0, x1 - x0, y1 - y0)), resized,
+      cv::resize(masks[m].Region(cv::Rect(x0, y0, x1 - x0, y1 - y0)), resized,
                  cv::Size((x1 - x0) / s, (y1 - y0) / s), 0, 0, cv::INTER_AREA);
       small[m] = cv::Mat1b::zeros(grid_size);
       small[m](cv::Rect(x0 / s, y0 / s, resized.cols, resized.rows)).setTo(255, resized > 127);
     } else {
       cv::Mat resized;
-      cv::resize(masks[m], resized, grid_size, 0, 0, cv::INTER_AREA);
+      cv::resize(masks[m].Full(), resized, grid_size, 0, 0, cv::INTER_AREA);
       small[m] = resized > 127;
     }
     mask_box[m] = cv::boundingRect(small[m]);
@@ -222,8 +231,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
 PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
                                     const Rigid3d& cam_from_lidar,
                                     const std::vector<LidarRegion>& segments,
-                                    const PairingMasks& prepared,
-                                    const PairingOptions& options) {
+                                    const PairingMasks& prepared, const PairingOptions& options) {
   PairingResult result;
   const int s = std::max(1, options.grid_scale);
   const cv::Size grid_size((camera.width + s - 1) / s, (camera.height + s - 1) / s);
@@ -249,23 +257,27 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   for (size_t k = 0; k < num_segments; ++k) {
     const LidarRegion& seg = segments[k];
     const std::vector<int> seen = PointsSeenByCamera(seg.points, camera, cam_from_lidar);
-    seen_fraction[k] = seg.points.empty() ? 0.0 : static_cast<double>(seen.size()) / seg.points.size();
+    seen_fraction[k] =
+        seg.points.empty() ? 0.0 : static_cast<double>(seen.size()) / seg.points.size();
     if (static_cast<int>(seen.size()) < options.min_segment_points) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k), std::to_string(seen.size()) + " of its points project into the "
-                                "image (fewer than " + std::to_string(options.min_segment_points) +
-                                ")"});
+          {static_cast<int>(k), std::to_string(seen.size()) +
+                                    " of its points project into the "
+                                    "image (fewer than " +
+                                    std::to_string(options.min_segment_points) + ")"});
       continue;
     }
     if (seen_fraction[k] < options.min_segment_seen) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k), "only " + Percent(seen_fraction[k]) + " of its points are in the image"});
+          {static_cast<int>(k),
+           "only " + Percent(seen_fraction[k]) + " of its points are in the image"});
       continue;
     }
     const double angle = seg.planar ? ViewingAngleDeg(seg, seen, cam_from_lidar) : 0.0;
     if (angle > options.max_viewing_angle_deg) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k), "seen nearly edge-on (" + Fixed(angle, 0) + " deg from its normal)"});
+          {static_cast<int>(k),
+           "seen nearly edge-on (" + Fixed(angle, 0) + " deg from its normal)"});
       continue;
     }
     footprint[k] = ToPixelSet(ProjectedFootprint(camera, cam_from_lidar, seg, s));
@@ -278,7 +290,8 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     in_image.scan = seg.scan;
     for (int i : seen) in_image.points.push_back(seg.points[i]);
     in_image.mesh.vertices = seg.mesh.vertices;
-    const std::vector<int> vertex_seen = PointsSeenByCamera(seg.mesh.vertices, camera, cam_from_lidar);
+    const std::vector<int> vertex_seen =
+        PointsSeenByCamera(seg.mesh.vertices, camera, cam_from_lidar);
     std::vector<bool> inside(seg.mesh.vertices.size(), false);
     for (int i : vertex_seen) inside[i] = true;
     for (const auto& f : seg.mesh.faces)
@@ -318,9 +331,8 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     match->segment = static_cast<int>(k);
     match->mask_covered = all > 0 ? static_cast<double>(count) / all : 0.0;
     match->segment_seen = seen_fraction[k];
-    match->footprint_centroid_px =
-        Eigen::Vector2d(s * (footprint[k].centroid.x + 0.5) - 0.5,
-                        s * (footprint[k].centroid.y + 0.5) - 0.5);
+    match->footprint_centroid_px = Eigen::Vector2d(s * (footprint[k].centroid.x + 0.5) - 0.5,
+                                                   s * (footprint[k].centroid.y + 0.5) - 0.5);
     match->footprint_fraction =
         static_cast<double>(footprint[k].pixels.size()) / (grid_size.width * grid_size.height);
     match->footprint_at_border = footprint[k].box.x <= 0 || footprint[k].box.y <= 0 ||
@@ -499,14 +511,16 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
       result.rejected_masks.push_back({static_cast<int>(m), "no lidar segment projects near it"});
       continue;
     }
-    const RegionMatch& best = *std::max_element(
-        candidates[m].begin(), candidates[m].end(),
-        [&](const RegionMatch& a, const RegionMatch& b) { return iou[m][a.segment] < iou[m][b.segment]; });
+    const RegionMatch& best = *std::max_element(candidates[m].begin(), candidates[m].end(),
+                                                [&](const RegionMatch& a, const RegionMatch& b) {
+                                                  return iou[m][a.segment] < iou[m][b.segment];
+                                                });
     const double best_iou = iou[m][best.segment];
     if (best_iou <= 0.0) {
-      const RegionMatch& most = *std::max_element(
-          candidates[m].begin(), candidates[m].end(),
-          [](const RegionMatch& a, const RegionMatch& b) { return a.mask_covered < b.mask_covered; });
+      const RegionMatch& most = *std::max_element(candidates[m].begin(), candidates[m].end(),
+                                                  [](const RegionMatch& a, const RegionMatch& b) {
+                                                    return a.mask_covered < b.mask_covered;
+                                                  });
       if (options.min_mask_covered > 0.0 && most.mask_covered < options.min_mask_covered) {
         result.rejected_masks.push_back(
             {static_cast<int>(m),
@@ -528,13 +542,14 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     } else if (choice_of_segment[best.segment] >= 0) {
       result.rejected_masks.push_back(
           {static_cast<int>(m), "its best segment " + segment_name(best.segment) +
-                                    " matches mask '" + mask_names[choice_of_segment[best.segment]] +
-                                    "' better"});
+                                    " matches mask '" +
+                                    mask_names[choice_of_segment[best.segment]] + "' better"});
     } else {
-      result.rejected_masks.push_back(
-          {static_cast<int>(m), "ambiguous: its best segment " + segment_name(best.segment) +
-                                    " (IoU " + Fixed(best_iou) + ") matches another mask almost "
-                                    "as well"});
+      result.rejected_masks.push_back({static_cast<int>(m), "ambiguous: its best segment " +
+                                                                segment_name(best.segment) +
+                                                                " (IoU " + Fixed(best_iou) +
+                                                                ") matches another mask almost "
+                                                                "as well"});
     }
   }
   return result;

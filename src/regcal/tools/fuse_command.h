@@ -11,6 +11,7 @@
 
 #include "regcal/camera/camera.h"
 #include "regcal/fusion/fuse_cloud.h"
+#include "regcal/io/image_io.h"
 #include "regcal/io/kitti_calib.h"
 
 namespace regcal {
@@ -40,15 +41,5 @@ struct FuseSummary {
 // image, an image whose size differs from the camera's, a calibration that
 // is not a rigid transform, an unreadable cloud or camera.
 FuseSummary RunFuse(const FuseCommand& command, std::ostream& log);
-
-// Decodes `path` as 8-bit BGR (grey and 16-bit images are converted); throws
-// regcal::Error naming the file when it is missing or cannot be decoded.
-cv::Mat3b DecodeImage(const std::string& path);
-
-// The image at `path` as 8-bit BGR, checked against the camera's size.
-// `camera_path` names the camera in the message. Throws regcal::Error when
-// the file is missing, cannot be decoded, or has another size.
-cv::Mat3b ReadCameraImage(const std::string& path, const Camera& camera,
-                          const std::string& camera_path);
 
 }  // namespace regcal

@@ -9,6 +9,7 @@
 #include <ostream>
 
 #include "regcal/core/error.h"
+#include "regcal/core/stage_timer.h"
 #include "regcal/io/atomic_file.h"
 #include "regcal/io/calibration_io.h"
 #include "regcal/io/camera_io.h"
@@ -18,60 +19,6 @@
 #include "regcal/tools/report_command.h"
 
 namespace regcal {
-
-void ReadMaskFolder(const std::string& folder, int width, int height,
-                    std::vector<std::string>* names, std::vector<cv::Mat1b>* masks,
-                    std::vector<std::string>* skipped) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_directory(folder, ec)) {
-    throw Error("masks folder '" + folder + "' does not exist or is not a folder; give the " +
-                "folder of PNG masks (nonzero = inside) made from the image");
-  }
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(folder, ec)) {
-    if (!entry.is_regular_file()) continue;
-    std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-    if (ext == ".png") files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  if (files.empty()) {
-    throw Error("masks folder '" + folder + "' holds no PNG file; give one PNG mask per " +
-                "segment (e.g. Segment Anything's output), nonzero = inside");
-  }
-  // Decoded in parallel (PNG decoding is most of a folder's reading time);
-  // the first failure in file order is reported.
-  std::vector<cv::Mat1b> decoded(files.size());
-  std::vector<std::string> failed(files.size());
-  cv::parallel_for_(cv::Range(0, static_cast<int>(files.size())), [&](const cv::Range& range) {
-    for (int i = range.start; i < range.end; ++i) {
-      try {
-        decoded[i] = ReadMask(files[i].string(), 0, 0, 0, /*allow_empty=*/true);
-      } catch (const std::exception& e) {
-        failed[i] = e.what();
-        if (failed[i].empty()) failed[i] = "mask '" + files[i].string() + "' cannot be read";
-      }
-    }
-  });
-  for (size_t i = 0; i < files.size(); ++i) {
-    if (!failed[i].empty()) throw Error(failed[i]);
-    const fs::path& file = files[i];
-    const cv::Mat1b& mask = decoded[i];
-    if (mask.cols != width || mask.rows != height) {
-      throw Error("mask '" + file.string() + "' is " + std::to_string(mask.cols) + "x" +
-                  std::to_string(mask.rows) + " pixels but the image is " + std::to_string(width) +
-                  "x" + std::to_string(height) +
-                  "; give masks made from this image at its full resolution");
-    }
-    if (cv::countNonZero(mask) == 0) {
-      if (skipped) skipped->push_back(file.filename().string() + ": empty mask");
-      continue;
-    }
-    names->push_back(file.stem().string());
-    masks->push_back(mask);
-  }
-}
 
 // Every segment of frame `f` projected with the answer (one colour each,
 // named), over the image darkened, with the outlines of the paired masks.
@@ -129,6 +76,7 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
         "the real-recording mode needs a start: give --initial (a calibration file, "
         "a hand-written {\"cam_from_lidar\": ...}, or the CalibAnything calib.txt)");
   }
+  StageTimer timer;
   // The first image gives a calib.txt camera its size.
   const cv::Mat3b first_image = DecodeImage(command.images[0]);
   const Camera camera = command.camera_model ? *command.camera_model
@@ -137,6 +85,7 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
   const Rigid3d initial = command.initial.empty()
                               ? *command.initial_cam_from_lidar
                               : ReadCamFromLidar(command.initial, command.kitti);
+  timer.Lap("read image and camera");
 
   std::vector<RecordingFrame> frames(num_frames);
   std::vector<std::pair<int, std::string>> skipped;  // frame (from 1), file
@@ -145,14 +94,27 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
     frame.cloud_path = command.clouds[f];
     frame.image_path = command.images[f];
     ReadCameraImage(frame.image_path, camera, command.camera);  // size check
+    timer.Lap("read image and camera");
     frame.cloud = ReadPointCloud(frame.cloud_path);
+    timer.Lap("read cloud");
     std::vector<std::string> skipped_here;
     ReadMaskFolder(command.masks[f], camera.width, camera.height, &frame.mask_names, &frame.masks,
                    &skipped_here);
+    timer.Lap("read masks");
     for (std::string& s : skipped_here) skipped.emplace_back(static_cast<int>(f + 1), std::move(s));
   }
 
   RecordingCalibration result = CalibrateRecording(camera, frames, initial, command.options);
+  {
+    const auto& ms = result.stage_ms;
+    timer.Add("calibration: segmentation", ms.segments);
+    timer.Add("calibration: mask preparation", ms.masks);
+    timer.Add("calibration: pairing and clipping", ms.pairing);
+    timer.Add("calibration: solves", ms.solving);
+    timer.Add("calibration: final pairs, jackknife, overlap",
+              result.report.solver.time_ms - ms.segments - ms.masks - ms.pairing - ms.solving);
+    timer.Restart();
+  }
   CalibrationReport& report = result.report;
   for (const RecordingPair& p : result.pairs)
     report.pairs.push_back(
@@ -169,6 +131,7 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
 
   const std::string out = (fs::path(command.output_dir) / "calibration.json").string();
   WriteCalibrationJson(out, report);
+  timer.Lap("write calibration.json");
 
   log << std::fixed << std::setprecision(2);
   log << "regcal: " << num_frames << " frame(s), ";
@@ -196,13 +159,20 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
     const std::string name =
         f == 0 ? "segments.png" : "segments_frame" + std::to_string(f + 1) + ".png";
     const std::string path = (fs::path(command.output_dir) / name).string();
-    WriteImage(path, DrawSegments(camera, f == 0 ? first_image : DecodeImage(frames[f].image_path),
-                                  result, f));
+    const cv::Mat3b segments =
+        DrawSegments(camera, f == 0 ? first_image : DecodeImage(frames[f].image_path), result, f);
+    timer.Lap("overlays: draw");
+    WriteImage(path, segments);
+    timer.Lap("overlays: encode and write");
     log << "  wrote " << path << "\n";
   }
   for (const std::string& path :
-       WriteCalibrationOutputs(camera, result.frames, report, command.output_dir)) {
+       WriteCalibrationOutputs(camera, result.frames, report, command.output_dir, &timer)) {
     log << "  wrote " << path << "\n";
+  }
+  if (command.verbose) {
+    log << "  where the time went (wall, this process after start-up):\n";
+    timer.Print(log);
   }
   return result;
 }

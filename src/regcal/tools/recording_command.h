@@ -14,6 +14,7 @@
 
 #include "regcal/io/calibanything_folder.h"
 #include "regcal/io/kitti_calib.h"
+#include "regcal/io/mask_io.h"
 #include "regcal/pipeline/recording_calibration.h"
 
 namespace regcal {
@@ -31,17 +32,14 @@ struct RecordingCommand {
   // (which then only names the source) and `initial`.
   std::optional<Camera> camera_model;
   std::optional<Rigid3d> initial_cam_from_lidar;
+  // Also print the wall time of each stage (reading, calibration stages,
+  // overlays, report).
+  bool verbose = false;
 };
 
 // The frames, camera and start of a CalibAnything folder as inputs of
 // `command`; a start given in `command->initial` is kept.
 void UseCalibAnythingFolder(const CalibAnythingFolder& folder, RecordingCommand* command);
-
-// The PNG files of a folder (sorted by name), read as 0/255 masks of
-// width x height. Throws regcal::Error naming the folder or the file.
-void ReadMaskFolder(const std::string& folder, int width, int height,
-                    std::vector<std::string>* names, std::vector<cv::Mat1b>* masks,
-                    std::vector<std::string>* skipped);
 
 // Reads every input, calibrates, writes OUT/calibration.json (with the pairs
 // used and the masks and segments rejected, and why), the overlays and the

@@ -148,6 +148,8 @@ int main(int argc, char** argv) {
   cal_cmd->add_option("--rounds", recording.options.max_rounds,
                       "real-recording mode: most rounds of pairing and solving")
       ->capture_default_str();
+  cal_cmd->add_flag("--verbose", recording.verbose,
+                    "real-recording mode: also print the wall time of each stage");
   cal_cmd->add_option("-o,--output", calibrate.output_dir, "output folder")->required();
   cal_cmd->add_option("--initial", initial, "calibration file whose cam_from_lidar starts the solve");
   cal_cmd->add_flag("--no-initial", calibrate.ignore_scene_initial,

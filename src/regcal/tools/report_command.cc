@@ -17,8 +17,11 @@ namespace regcal {
 std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
                                                  const std::vector<Frame>& frames,
                                                  const CalibrationReport& report,
-                                                 const std::string& out_dir) {
+                                                 const std::string& out_dir, StageTimer* timer) {
   namespace fs = std::filesystem;
+  auto lap = [timer](const char* stage) {
+    if (timer) timer->Lap(stage);
+  };
   std::vector<std::string> written;
   std::vector<ReportFigure> figures;
   std::vector<int> region_frames;
@@ -30,6 +33,7 @@ std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
       images[f] = ReadCameraImage(frames[f].image_path, camera, "");
     }
   }
+  lap("report: read images");
   CloudFuser fuser;
   for (size_t f = 0; f < frames.size(); ++f) {
     const Frame& frame = frames[f];
@@ -43,7 +47,9 @@ std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
     const std::string regions_name = "regions" + suffix + ".png";
     const cv::Mat3b regions =
         DrawRegionOverlay(image, camera, report.cam_from_lidar, frame.regions);
+    lap("overlays: draw");
     WriteImage((fs::path(out_dir) / regions_name).string(), regions);
+    lap("overlays: encode and write");
     written.push_back((fs::path(out_dir) / regions_name).string());
     figures.push_back({regions_name + which,
                        "per region, the image mask's outline (green) and the lidar mesh "
@@ -62,11 +68,15 @@ std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
           points.insert(points.end(), pair.lidar.points.begin(), pair.lidar.points.end());
         }
       }
+      lap("report: read cloud");
       const FusedCloud& fused =
           fuser.Fuse(camera, report.cam_from_lidar, points, rings, image, FuseOptions());
+      lap("overlays: fuse");
       const std::string overlay_name = "overlay" + suffix + ".png";
       const cv::Mat3b overlay = DrawRangeOverlay(image, fused);
+      lap("overlays: draw");
       WriteImage((fs::path(out_dir) / overlay_name).string(), overlay);
+      lap("overlays: encode and write");
       written.push_back((fs::path(out_dir) / overlay_name).string());
       figures.push_back({overlay_name + which,
                          "the lidar points the camera sees, drawn on the image with the "
@@ -77,11 +87,13 @@ std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
         {"regions at the initial pose" + which,
          "the same outlines with the pose the solve started from",
          DrawRegionOverlay(image, camera, report.initial_cam_from_lidar, frame.regions)});
+    lap("overlays: draw");
   }
   const std::string html = (fs::path(out_dir) / "report.html").string();
   WriteTextFileAtomically(
       html,
       CalibrationReportHtml(report, camera, figures, several ? region_frames : std::vector<int>()));
+  lap("report: assemble (figures encoded) and write");
   written.push_back(html);
   return written;
 }

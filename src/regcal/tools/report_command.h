@@ -9,6 +9,7 @@
 
 #include "regcal/camera/camera.h"
 #include "regcal/core/calibration_report.h"
+#include "regcal/core/stage_timer.h"
 #include "regcal/region/region_pair.h"
 
 namespace regcal {
@@ -22,9 +23,11 @@ namespace regcal {
 // for comparison. `report.regions` lists the regions of all frames in order.
 // Every file is written atomically. Returns the paths written. Throws
 // regcal::Error naming the file when an image or cloud cannot be read.
+// With `timer`, the stages' wall times are added to it.
 std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
                                                  const std::vector<Frame>& frames,
                                                  const CalibrationReport& report,
-                                                 const std::string& out_dir);
+                                                 const std::string& out_dir,
+                                                 StageTimer* timer = nullptr);
 
 }  // namespace regcal
