@@ -145,7 +145,8 @@ std::string Base64Encode(const std::string& bytes) {
   return out;
 }
 
-std::string PngDataUri(const cv::Mat& image) {
+std::string PngDataUri(const cv::Mat& image, const std::string& encoded) {
+  if (!encoded.empty()) return "data:image/png;base64," + Base64Encode(encoded);
   std::vector<uchar> png;
   bool ok = false;
   try {
@@ -274,7 +275,7 @@ std::string CalibrationReportHtml(const CalibrationReport& report, const Camera&
 
   if (!figures.empty()) s << "<h2>Figures</h2>\n";
   for (const ReportFigure& f : figures) {
-    s << "<figure>\n<img alt=\"" << HtmlEscape(f.title) << "\" src=\"" << PngDataUri(f.image)
+    s << "<figure>\n<img alt=\"" << HtmlEscape(f.title) << "\" src=\"" << PngDataUri(f.image, f.png)
       << "\" width=\"" << f.image.cols << "\" height=\"" << f.image.rows << "\">\n"
       << "<figcaption><b>" << HtmlEscape(f.title) << "</b>: " << HtmlEscape(f.caption)
       << "</figcaption>\n</figure>\n";

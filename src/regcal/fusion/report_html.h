@@ -14,9 +14,10 @@
 namespace regcal {
 
 struct ReportFigure {
-  std::string title;    // e.g. "regions.png"
-  std::string caption;  // one sentence saying what the picture shows
-  cv::Mat image;        // 8-bit, 1 or 3 channels
+  std::string title;     // e.g. "regions.png"
+  std::string caption;   // one sentence saying what the picture shows
+  cv::Mat image;         // 8-bit, 1 or 3 channels
+  std::string png = {};  // `image` already encoded as PNG, if so (not encoded again)
 };
 
 // The page: the pose in the conventions of docs/design.md, "Conventions" (cam_from_lidar 4x4,
@@ -44,8 +45,9 @@ std::string KittiMatrixLine(const std::string& key, const Eigen::Matrix<double, 
 std::string HtmlEscape(const std::string& text);
 // RFC 4648 base64 with padding.
 std::string Base64Encode(const std::string& bytes);
-// data:image/png;base64,... of `image` (cv::imencode). Throws regcal::Error
-// when the image cannot be encoded.
-std::string PngDataUri(const cv::Mat& image);
+// data:image/png;base64,... of `image` (cv::imencode), or of `encoded` (the
+// image's PNG bytes) when given. Throws regcal::Error when the image cannot
+// be encoded.
+std::string PngDataUri(const cv::Mat& image, const std::string& encoded = "");
 
 }  // namespace regcal

@@ -168,5 +168,14 @@ TEST(CalibrationReportHtml, FrameColumnWhenGiven) {
 
 TEST(PngDataUri, RefusesAnEmptyImage) { EXPECT_THROW(PngDataUri(cv::Mat()), Error); }
 
+TEST(PngDataUri, UsesTheBytesAlreadyEncoded) {
+  cv::Mat3b image(8, 8, cv::Vec3b(1, 2, 3));
+  std::vector<uchar> png;
+  ASSERT_TRUE(cv::imencode(".png", image, png));
+  const std::string bytes(png.begin(), png.end());
+  EXPECT_EQ(PngDataUri(image, bytes), PngDataUri(image));
+  EXPECT_EQ(PngDataUri(cv::Mat(), "abc"), "data:image/png;base64,YWJj");
+}
+
 }  // namespace
 }  // namespace regcal

@@ -20,15 +20,14 @@ namespace {
 constexpr uint64_t kMaxMaskSide = 20000;
 constexpr uint64_t kMaxMaskPixels = 400000000;  // 4e8
 
-// Encodes `image` in the format named by `extension` (".png", ".jpg", ...)
-// and writes the bytes atomically to `path`.
-void EncodeAndWrite(const std::string& path, const std::string& extension, const cv::Mat& image,
-                    const std::vector<int>& params = {}) {
+// `image` encoded in the format named by `extension` (".png", ".jpg", ...);
+// `path` names the file in messages.
+std::string Encode(const std::string& path, const std::string& extension, const cv::Mat& image) {
   if (image.empty()) throw Error("cannot write image '" + path + "': the image is empty");
   std::vector<uchar> buffer;
   bool ok = false;
   try {
-    ok = cv::imencode(extension, image, buffer, params);
+    ok = cv::imencode(extension, image, buffer);
   } catch (const cv::Exception& e) {
     throw Error("cannot write image '" + path + "': OpenCV cannot encode '" + extension +
                 "' images of this type (" + e.err + "); use .png or .jpg");
@@ -36,7 +35,7 @@ void EncodeAndWrite(const std::string& path, const std::string& extension, const
   if (!ok) {
     throw Error("cannot write image '" + path + "': encoding as '" + extension + "' failed");
   }
-  WriteTextFileAtomically(path, std::string(buffer.begin(), buffer.end()));
+  return std::string(buffer.begin(), buffer.end());
 }
 
 uint32_t BigEndian32(const unsigned char* p) {
@@ -198,15 +197,19 @@ void ReadMaskFolder(const std::string& folder, int width, int height,
 }
 
 void WriteMaskPng(const std::string& path, const cv::Mat1b& mask) {
-  EncodeAndWrite(path, ".png", mask);
+  WriteTextFileAtomically(path, Encode(path, ".png", mask));
 }
 
-void WriteImage(const std::string& path, const cv::Mat& image) {
+std::string EncodeImage(const std::string& path, const cv::Mat& image) {
   const std::string extension = std::filesystem::path(path).extension().string();
   if (extension.empty()) {
     throw Error("cannot write image '" + path + "': give a file extension (.png, .jpg)");
   }
-  EncodeAndWrite(path, extension, image);
+  return Encode(path, extension, image);
+}
+
+void WriteImage(const std::string& path, const cv::Mat& image) {
+  WriteTextFileAtomically(path, EncodeImage(path, image));
 }
 
 }  // namespace regcal

@@ -32,5 +32,8 @@ void ReadMaskFolder(const std::string& folder, int width, int height,
 void WriteMaskPng(const std::string& path, const cv::Mat1b& mask);
 // Any image (8-bit, 1 or 3 channels), written atomically; format by extension.
 void WriteImage(const std::string& path, const cv::Mat& image);
+// The bytes WriteImage(path, image) writes (format by the extension of
+// `path`, which also names the file in messages).
+std::string EncodeImage(const std::string& path, const cv::Mat& image);
 
 }  // namespace regcal

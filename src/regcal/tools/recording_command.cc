@@ -30,15 +30,18 @@ cv::Mat3b DrawSegments(const Camera& camera, const cv::Mat3b& image,
   for (const LidarRegion& segment : result.segments[f]) {
     const cv::Mat1b footprint =
         ProjectedFootprint(camera, result.report.cam_from_lidar, segment, 1);
-    if (cv::countNonZero(footprint) == 0) continue;
+    // Blended inside the footprint's bounding box only (the same pixels).
+    const cv::Rect box = cv::boundingRect(footprint);
+    if (box.area() == 0) continue;
     const cv::Vec3b colour(rng.uniform(64, 256), rng.uniform(64, 256), rng.uniform(64, 256));
-    cv::Mat3b tinted(canvas.size(), colour);
+    const cv::Mat3b tinted(box.size(), colour);
     cv::Mat3b blended;
-    cv::addWeighted(canvas, 0.4, tinted, 0.6, 0.0, blended);
-    blended.copyTo(canvas, footprint);
-    const cv::Moments m = cv::moments(footprint, true);
-    labels.emplace_back(cv::Point(static_cast<int>(m.m10 / m.m00), static_cast<int>(m.m01 / m.m00)),
-                        segment.name);
+    cv::addWeighted(canvas(box), 0.4, tinted, 0.6, 0.0, blended);
+    blended.copyTo(canvas(box), footprint(box));
+    const cv::Moments m = cv::moments(footprint(box), true);
+    labels.emplace_back(
+        cv::Point(static_cast<int>(m.m10 / m.m00 + box.x), static_cast<int>(m.m01 / m.m00 + box.y)),
+        segment.name);
   }
   for (const RegionPair& pair : result.frames[f].regions) {
     std::vector<std::vector<cv::Point>> contours;
@@ -88,12 +91,14 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
   timer.Lap("read image and camera");
 
   std::vector<RecordingFrame> frames(num_frames);
+  std::vector<cv::Mat3b> images(num_frames);         // each decoded once
   std::vector<std::pair<int, std::string>> skipped;  // frame (from 1), file
   for (size_t f = 0; f < num_frames; ++f) {
     RecordingFrame& frame = frames[f];
     frame.cloud_path = command.clouds[f];
     frame.image_path = command.images[f];
-    ReadCameraImage(frame.image_path, camera, command.camera);  // size check
+    images[f] = f == 0 ? first_image : DecodeImage(frame.image_path);
+    CheckImageSize(frame.image_path, images[f], camera, command.camera);
     timer.Lap("read image and camera");
     frame.cloud = ReadPointCloud(frame.cloud_path);
     timer.Lap("read cloud");
@@ -159,15 +164,16 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
     const std::string name =
         f == 0 ? "segments.png" : "segments_frame" + std::to_string(f + 1) + ".png";
     const std::string path = (fs::path(command.output_dir) / name).string();
-    const cv::Mat3b segments =
-        DrawSegments(camera, f == 0 ? first_image : DecodeImage(frames[f].image_path), result, f);
+    const cv::Mat3b segments = DrawSegments(camera, images[f], result, f);
     timer.Lap("overlays: draw");
     WriteImage(path, segments);
     timer.Lap("overlays: encode and write");
     log << "  wrote " << path << "\n";
   }
-  for (const std::string& path :
-       WriteCalibrationOutputs(camera, result.frames, report, command.output_dir, &timer)) {
+  std::vector<const PointCloud*> clouds;
+  for (const RecordingFrame& frame : frames) clouds.push_back(&frame.cloud);
+  for (const std::string& path : WriteCalibrationOutputs(
+           camera, result.frames, report, command.output_dir, &timer, images, clouds)) {
     log << "  wrote " << path << "\n";
   }
   if (command.verbose) {

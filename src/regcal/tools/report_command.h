@@ -9,6 +9,7 @@
 
 #include "regcal/camera/camera.h"
 #include "regcal/core/calibration_report.h"
+#include "regcal/core/point_cloud.h"
 #include "regcal/core/stage_timer.h"
 #include "regcal/region/region_pair.h"
 
@@ -23,11 +24,15 @@ namespace regcal {
 // for comparison. `report.regions` lists the regions of all frames in order.
 // Every file is written atomically. Returns the paths written. Throws
 // regcal::Error naming the file when an image or cloud cannot be read.
-// With `timer`, the stages' wall times are added to it.
+// With `timer`, the stages' wall times are added to it. The frames' images
+// and clouds already read may be given (an empty image or a null cloud: read
+// from the frame's path).
 std::vector<std::string> WriteCalibrationOutputs(const Camera& camera,
                                                  const std::vector<Frame>& frames,
                                                  const CalibrationReport& report,
                                                  const std::string& out_dir,
-                                                 StageTimer* timer = nullptr);
+                                                 StageTimer* timer = nullptr,
+                                                 const std::vector<cv::Mat3b>& decoded_images = {},
+                                                 const std::vector<const PointCloud*>& clouds = {});
 
 }  // namespace regcal
