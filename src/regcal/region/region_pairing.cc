@@ -32,10 +32,15 @@ struct PixelSet {
   cv::Rect box;
 };
 
-PixelSet ToPixelSet(const cv::Mat1b& grid) {
+// The nonzero pixels of `grid`, a crop whose top-left lies at `origin` of
+// the scoring grid, in grid coordinates.
+PixelSet ToPixelSet(const cv::Mat1b& grid, cv::Point origin = cv::Point(0, 0)) {
   PixelSet s;
   cv::findNonZero(grid, s.pixels);
-  for (const auto& p : s.pixels) s.centroid += cv::Point2d(p.x, p.y);
+  for (auto& p : s.pixels) {
+    p += origin;
+    s.centroid += cv::Point2d(p.x, p.y);
+  }
   if (!s.pixels.empty()) {
     s.centroid *= 1.0 / s.pixels.size();
     s.box = cv::boundingRect(s.pixels);
@@ -43,21 +48,22 @@ PixelSet ToPixelSet(const cv::Mat1b& grid) {
   return s;
 }
 
-// The mask (small grid) restricted to pixels whose ray meets the segment's
-// plane inside its lidar coverage; rays sampled at the small pixel's centre.
-cv::Mat1b ClipSmallMask(const cv::Mat1b& small, int scale, const PixelRays& rays,
-                        const Rigid3d& cam_from_lidar, const Plane& plane,
+// The mask (`small`: on the grid, the crop of its bounding box `box`)
+// restricted to pixels whose ray meets the segment's plane inside its lidar
+// coverage; rays sampled at the small pixel's centre. Returned as the crop
+// of `box`.
+cv::Mat1b ClipSmallMask(const cv::Mat1b& small, const cv::Rect& box, int scale,
+                        const PixelRays& rays, const Rigid3d& cam_from_lidar, const Plane& plane,
                         const LidarCoverage& coverage) {
-  cv::Mat1b out = cv::Mat1b::zeros(small.size());
+  cv::Mat1b out = cv::Mat1b::zeros(box.size());
   const Eigen::Matrix3d lidar_from_cam_rotation = cam_from_lidar.RotationMatrix().transpose();
   const Eigen::Vector3d o = cam_from_lidar.TargetOriginInSource();
   const Eigen::Vector3d n_in_cam = cam_from_lidar.RotationMatrix() * plane.normal;
   const double numerator = plane.offset - plane.normal.dot(o);
-  const cv::Rect box = cv::boundingRect(small);
   const CoverageTest contains(coverage);
   for (int y = box.y; y < box.y + box.height; ++y)
     for (int x = box.x; x < box.x + box.width; ++x) {
-      if (small(y, x) == 0) continue;
+      if (small(y - box.y, x - box.x) == 0) continue;
       const int fx = std::min(rays.width() - 1, x * scale + scale / 2);
       const int fy = std::min(rays.height() - 1, y * scale + scale / 2);
       if (!rays.Valid(fx, fy)) continue;
@@ -66,17 +72,18 @@ cv::Mat1b ClipSmallMask(const cv::Mat1b& small, int scale, const PixelRays& rays
       if (std::abs(den) < 1e-12) continue;
       const double lambda = numerator / den;
       if (!(lambda > 0.0) || !std::isfinite(lambda)) continue;
-      if (contains(o + lambda * (lidar_from_cam_rotation * d))) out(y, x) = 255;
+      if (contains(o + lambda * (lidar_from_cam_rotation * d))) out(y - box.y, x - box.x) = 255;
     }
   return out;
 }
 
 // IoU of `segment` moved by `shift` with `mask` (grid pixels).
-double ShiftedIoU(const PixelSet& segment, const cv::Mat1b& mask, long long mask_count,
-                  cv::Point shift) {
+// (`mask` a crop whose top-left lies at `origin` of the grid.)
+double ShiftedIoU(const PixelSet& segment, const cv::Mat1b& mask, cv::Point origin,
+                  long long mask_count, cv::Point shift) {
   long long inter = 0;
   for (const auto& p : segment.pixels) {
-    const int x = p.x + shift.x, y = p.y + shift.y;
+    const int x = p.x + shift.x - origin.x, y = p.y + shift.y - origin.y;
     if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask(y, x)) ++inter;
   }
   const long long uni = static_cast<long long>(segment.pixels.size()) + mask_count - inter;
@@ -196,6 +203,7 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
         continue;
       }
     }
+    cv::Mat1b on_grid;
     if (camera.width % s == 0 && camera.height % s == 0) {
       // INTER_AREA by a whole factor averages s x s blocks: the blocks of
       // the box (widened to whole blocks) are those of the whole image.
@@ -205,14 +213,15 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
       cv::Mat resized;
       cv::resize(masks[m].Region(cv::Rect(x0, y0, x1 - x0, y1 - y0)), resized,
                  cv::Size((x1 - x0) / s, (y1 - y0) / s), 0, 0, cv::INTER_AREA);
-      small[m] = cv::Mat1b::zeros(grid_size);
-      small[m](cv::Rect(x0 / s, y0 / s, resized.cols, resized.rows)).setTo(255, resized > 127);
+      on_grid = cv::Mat1b::zeros(grid_size);
+      on_grid(cv::Rect(x0 / s, y0 / s, resized.cols, resized.rows)).setTo(255, resized > 127);
     } else {
       cv::Mat resized;
       cv::resize(masks[m].Full(), resized, grid_size, 0, 0, cv::INTER_AREA);
-      small[m] = resized > 127;
+      on_grid = resized > 127;
     }
-    mask_box[m] = cv::boundingRect(small[m]);
+    mask_box[m] = cv::boundingRect(on_grid);
+    small[m] = on_grid(mask_box[m]).clone();
     mask_usable[m] = true;
   }
   return prepared;
@@ -318,8 +327,9 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     auto cached = clipped_cache[m].find(k);
     if (cached == clipped_cache[m].end()) {
       ClippedMask c;
-      c.grid = ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
-      c.set = ToPixelSet(c.grid);
+      c.grid = ClipSmallMask(small[m], mask_box[m], s, rays, cam_from_lidar, segments[k].plane,
+                             coverage[k]);
+      c.set = ToPixelSet(c.grid, mask_box[m].tl());
       cached = clipped_cache[m].emplace(k, std::move(c)).first;
     }
     const cv::Mat1b& clipped = cached->second.grid;
@@ -349,9 +359,10 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     const cv::Point shift(static_cast<int>(std::lround(d.x)), static_cast<int>(std::lround(d.y)));
     const cv::Point base(static_cast<int>(std::lround(centre.x)),
                          static_cast<int>(std::lround(centre.y)));
-    match->iou_unshifted = ShiftedIoU(footprint[k], clipped, count, cv::Point(0, 0));
-    const double at_base = ShiftedIoU(footprint[k], clipped, count, base);
-    const double at_shift = ShiftedIoU(footprint[k], clipped, count, shift);
+    const cv::Point origin = mask_box[m].tl();
+    match->iou_unshifted = ShiftedIoU(footprint[k], clipped, origin, count, cv::Point(0, 0));
+    const double at_base = ShiftedIoU(footprint[k], clipped, origin, count, base);
+    const double at_shift = ShiftedIoU(footprint[k], clipped, origin, count, shift);
     const cv::Point used = at_shift >= at_base ? shift : base;
     match->iou = std::max({match->iou_unshifted, at_base, at_shift});
     match->shift_px = match->iou > match->iou_unshifted ? s * std::hypot(used.x, used.y) : 0.0;
@@ -444,23 +455,25 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   std::vector<bool> mask_paired(num_masks, false);
   for (size_t m = 0; m < num_masks; ++m) {
     std::vector<int>& ks = chosen_by[m];
+    if (ks.empty()) continue;
     std::sort(ks.begin(), ks.end(), [&](int a, int b) { return iou[m][a] > iou[m][b]; });
     cv::Mat1b explained = cv::Mat1b::zeros(grid_size);
     for (int k : ks) {
       const auto cached = clipped_cache[m].find(static_cast<size_t>(k));
-      const cv::Mat1b part =
-          cached != clipped_cache[m].end()
-              ? cached->second.grid
-              : ClipSmallMask(small[m], s, rays, cam_from_lidar, segments[k].plane, coverage[k]);
+      const cv::Mat1b part = cached != clipped_cache[m].end()
+                                 ? cached->second.grid
+                                 : ClipSmallMask(small[m], mask_box[m], s, rays, cam_from_lidar,
+                                                 segments[k].plane, coverage[k]);
       const double count = cv::countNonZero(part);
       cv::Mat1b both;
-      cv::bitwise_and(part, explained, both);
+      cv::bitwise_and(part, explained(mask_box[m]), both);
       if (count <= 0 || cv::countNonZero(both) > 0.2 * count) {
         result.rejected_segments.push_back(
             {k, "mask '" + mask_names[m] + "' is already paired there with a better segment"});
         continue;
       }
-      explained |= part;
+      cv::Mat1b explained_box = explained(mask_box[m]);
+      explained_box |= part;
       for (const RegionMatch& c : candidates[m])
         if (c.segment == k) result.pairs.push_back(c);
       mask_paired[m] = true;
@@ -493,9 +506,9 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
       for (size_t m = 0; m < num_masks; ++m) {
         if (taken[m] || !mask_usable[m] || (mask_box[m] & fp_box).area() == 0) continue;
         const cv::Rect box = mask_box[m];
-        const double all = cv::countNonZero(small[m](box));
+        const double all = cv::countNonZero(small[m]);
         if (all <= 0) continue;
-        const double inside = cv::countNonZero(small[m](box) & raster(box));
+        const double inside = cv::countNonZero(small[m] & raster(box));
         if (inside < options.min_part_inside * all) continue;
         p.extra_masks.push_back(static_cast<int>(m));
         taken[m] = true;

@@ -92,7 +92,7 @@ struct PairingResult {
 struct PairingMasks {
   int grid_scale = 0;
   std::vector<std::string> names;
-  std::vector<cv::Mat1b> small;
+  std::vector<cv::Mat1b> small;  // on the grid, the crop of `box`
   std::vector<bool> usable;
   std::vector<long long> pixels;  // full resolution
   std::vector<cv::Rect> box;      // on the grid
