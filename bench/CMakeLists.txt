@@ -5,6 +5,7 @@ foreach(src ${bench_sources})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE regcal benchmark::benchmark)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+  target_compile_definitions(${name} PRIVATE REGCAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endforeach()
 
 add_executable(regcal_experiments experiments.cc check_experiment.cc)

@@ -13,3 +13,5 @@ regcal_test_labels(tools LABELS cli accuracy TESTS
   UserFilesCli.BundledFolderCalibratesFromItsExtrinsicOrFromInitial
   UserFilesCli.KittiRawFrameCalibratesFromItsUnrectifiedCamera)
 regcal_test_labels(tools LABELS browser cli TESTS CheckCommandTest.CheckHtmlInBrowser)
+regcal_test_labels(tools LABELS cli slow TESTS
+  CalibrateMemory.ThreeHundredMasksOfTheBundledFrameStayUnder300MB)

@@ -79,6 +79,9 @@ void WriteMasks(const fs::path& data, const fs::path& folder, int extra) {
 }
 
 TEST(CalibrateMemory, ThreeHundredMasksOfTheBundledFrameStayUnder300MB) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "a sanitizer's shadow memory is not the program's";
+#endif
   const fs::path data = fs::path(REGCAL_TEST_DATA_DIR) / "calibanything-ours1";
   const std::string start =
       (fs::path(REGCAL_TEST_DATA_DIR) / "calibanything-ours1-start/initial_3deg_per_axis.json")
