@@ -33,8 +33,10 @@ const Bundled& Frame(bool masks) {
     b->frame.image = regcal::ReadCameraImage(f.image_path, b->folder.camera, b->folder.calib_path);
     if (masks) {
       std::vector<std::string> skipped;
+      std::vector<regcal::CompactMask> compact;
       regcal::ReadMaskFolder(f.mask_folder, b->folder.camera.width, b->folder.camera.height,
-                             &b->frame.mask_names, &b->frame.masks, &skipped);
+                             &b->frame.mask_names, &compact, &skipped);
+      for (const regcal::CompactMask& m : compact) b->frame.masks.push_back(m.Full());
     }
     loaded[masks] = b;
   }

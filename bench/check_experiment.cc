@@ -150,8 +150,10 @@ int Real(const std::vector<std::string>& folders, bool masks) {
     frame.image = ReadCameraImage(f.image_path, data.camera, data.calib_path);
     if (masks) {
       std::vector<std::string> skipped;
+      std::vector<CompactMask> compact;
       ReadMaskFolder(f.mask_folder, data.camera.width, data.camera.height, &frame.mask_names,
-                     &frame.masks, &skipped);
+                     &compact, &skipped);
+      for (const CompactMask& m : compact) frame.masks.push_back(m.Full());
     }
     std::printf("%s (%s reference)\n", folder.c_str(),
                 data.reference_cam_from_lidar ? "T_lidar_to_cam_gt" : "calib.txt");

@@ -421,8 +421,8 @@ FrameCheck CheckFrameCalibration(const Camera& camera, const CheckFrame& frame,
     const PairingResult paired = PairSegmentsWithMasks(camera, rays, cam_from_lidar,
                                                        regions.segments, regions.masks, pairing);
     for (const RegionMatch& m : paired.pairs) {
-      cv::Mat1b mask = regions.masks.small[m.mask].clone();
-      for (int e : m.extra_masks) mask |= regions.masks.small[e];
+      cv::Mat1b mask = regions.masks.OnGrid(m.mask);
+      for (int e : m.extra_masks) mask |= regions.masks.OnGrid(e);
       regions.pairs.push_back(m);
       regions.pair_masks.push_back(mask);
     }

@@ -151,6 +151,7 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
   // Masks on the grid.
   const size_t num_masks = masks.size();
   prepared.grid_scale = s;
+  prepared.grid_size = grid_size;
   for (size_t m = 0; m < num_masks; ++m)
     prepared.names.push_back(m < mask_names.size() ? mask_names[m] : std::to_string(m));
   prepared.small.resize(num_masks);

@@ -92,12 +92,19 @@ struct PairingResult {
 struct PairingMasks {
   int grid_scale = 0;
   std::vector<std::string> names;
+  cv::Size grid_size;
   std::vector<cv::Mat1b> small;  // on the grid, the crop of `box`
   std::vector<bool> usable;
   std::vector<long long> pixels;  // full resolution
   std::vector<cv::Rect> box;      // on the grid
   std::vector<double> thickness;  // 2 area / perimeter, full-resolution pixels
   std::vector<PairingRejection> rejected;
+  // Mask m on the whole grid (grid_size), 0/255.
+  cv::Mat1b OnGrid(size_t m) const {
+    cv::Mat1b out = cv::Mat1b::zeros(grid_size);
+    if (box[m].area() > 0) small[m].copyTo(out(box[m]));
+    return out;
+  }
 };
 PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::string>& mask_names,
                                  const std::vector<cv::Mat1b>& masks,

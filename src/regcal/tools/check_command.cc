@@ -57,8 +57,10 @@ SetCheck RunCheck(const CheckCommand& command, std::ostream& log) {
     frame.cloud = ReadPointCloud(command.clouds[f]);
     if (!command.masks.empty()) {
       std::vector<std::string> skipped;
-      ReadMaskFolder(command.masks[f], camera.width, camera.height, &frame.mask_names, &frame.masks,
+      std::vector<CompactMask> masks;
+      ReadMaskFolder(command.masks[f], camera.width, camera.height, &frame.mask_names, &masks,
                      &skipped);
+      for (const CompactMask& m : masks) frame.masks.push_back(m.Full());
     }
   }
   const SetCheck check = CheckCalibration(camera, frames, pose, command.options);
