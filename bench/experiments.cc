@@ -331,7 +331,8 @@ void RecordingProfile(const std::string& folder, const RecordingOptions& base) {
         const RecordingCalibration r = CalibrateRecording(data.camera, data.frames, start, options);
         std::printf("| %s | %+.1f | %.2f | %.5f | %.3f | %zu |\n", axes[axis], d,
                     r.delta_final_percent, r.report.solver.final_cost,
-                    RotationErrorDeg(r.report.cam_from_lidar, data.reference), r.pairs.size());
+                    RotationErrorDeg(r.report.cam_from_lidar, data.reference),
+                    r.report.pairs.size());
       } catch (const Error& e) {
         std::printf("| %s | %+.1f | refused: %s | | | |\n", axes[axis], d,
                     std::string(e.what()).substr(0, 60).c_str());
@@ -419,7 +420,7 @@ void RecordingExperiment(const std::vector<std::string>& folders, int draws, dou
     try {
       const RecordingCalibration r = CalibrateRecording(camera, frames, starts[s], options);
       answer = r.report.cam_from_lidar;
-      pairs = static_cast<int>(r.pairs.size());
+      pairs = static_cast<int>(r.report.pairs.size());
       rounds = r.rounds;
       char sigma[96];
       std::snprintf(sigma, sizeof(sigma), "sigma %.2f deg %.3f m; ",
@@ -441,7 +442,7 @@ void RecordingExperiment(const std::vector<std::string>& folders, int draws, dou
                      r.stage_ms.segments, r.stage_ms.pairing, r.stage_ms.solving,
                      r.report.solver.time_ms);
       if (per_draw) {
-        for (const auto& p : r.pairs)
+        for (const auto& p : r.report.pairs)
           std::fprintf(stderr, "  %s~%s", p.mask.c_str(), p.segment.c_str());
         std::fprintf(stderr, "\n");
         for (const auto& w : r.report.warnings) std::fprintf(stderr, "    %s\n", w.c_str());
@@ -567,7 +568,7 @@ void DrivingExperiment(const DrivingSceneOptions& base, int seeds, int first_see
       const RecordingCalibration r =
           CalibrateRecording(scene.camera, {frame}, scene.initial_cam_from_lidar, options);
       answer = r.report.cam_from_lidar;
-      pairs = static_cast<int>(r.pairs.size());
+      pairs = static_cast<int>(r.report.pairs.size());
       note = "voted " +
              std::to_string(RotationErrorDeg(r.voted_cam_from_lidar, scene.cam_from_lidar))
                  .substr(0, 4) +
@@ -594,7 +595,7 @@ void DrivingExperiment(const DrivingSceneOptions& base, int seeds, int first_see
         size_t k = 0;
         for (const Frame& f : r.frames)
           for (const RegionPair& pair : f.regions) {
-            const RecordingPair& rp = r.pairs[k++];
+            const PairRecord& rp = r.report.pairs[k++];
             int mask_index = -1;
             for (size_t m = 0; m < scene.mask_names.size(); ++m)
               if (scene.mask_names[m] == rp.mask || scene.mask_names[m] == rp.mask + ".png")
@@ -680,7 +681,8 @@ void DrivingOracle(const DrivingSceneOptions& base, int seeds, int first_seed,
       const std::vector<CloudSegment> segments = SegmentPlanes(scene.cloud);
       const CloudSegment* ground = nullptr;
       for (const CloudSegment& seg : segments)
-        if (seg.kind == "plane" && (!ground || seg.indices.size() > ground->indices.size()))
+        if (seg.kind == SegmentKind::kPlane &&
+            (!ground || seg.indices.size() > ground->indices.size()))
           ground = &seg;
       const std::vector<SurfaceSegment> surfaces = SegmentSurfaces(
           scene.cloud.xyz, grid,

@@ -3,11 +3,10 @@
 // Speed of the perspective solve: the residual-and-Jacobian
 // evaluation of the stacked moment equations, and a whole solve of a
 // 3-region scene sampled by a simulated 64-ring lidar (~30k points).
-#include <string>
-
 #include <benchmark/benchmark.h>
-
 #include <ceres/ceres.h>
+
+#include <string>
 
 #include "regcal/core/error.h"
 #include "regcal/moments/image_moments.h"
@@ -66,7 +65,8 @@ void BM_PerspectiveResidualAndJacobian(benchmark::State& state) {
     n2.centre = Eigen::Vector2d(0.0, 0.0);
     n2.scale = 1.0;
     std::vector<Eigen::Vector3d> verts;
-    for (const auto& v : r.lidar.mesh.vertices) verts.push_back(start.RotationMatrix() * n3.Apply(v));
+    for (const auto& v : r.lidar.mesh.vertices)
+      verts.push_back(start.RotationMatrix() * n3.Apply(v));
     auto edges = r.lidar.mesh.BoundaryEdges();
     edges_total += edges.size();
     costs.emplace_back(new ceres::AutoDiffCostFunction<PerspectiveRegionCost, 16, 3, 3>(
@@ -91,7 +91,7 @@ BENCHMARK(BM_PerspectiveResidualAndJacobian)->Unit(benchmark::kMicrosecond);
 // A whole solve (mask moments, LM, covariance) of the scene in the given
 // formulation; the sphere run is the same pinhole scene on the unit sphere
 // (docs/design.md, "Sphere formulation"), so the two give the ratio measured in one run.
-void WholeSolve(benchmark::State& state, const std::string& formulation) {
+void WholeSolve(benchmark::State& state, Formulation formulation) {
   const BenchScene& b = ScanScene();
   SolveOptions options;
   options.compute_delta = false;
@@ -106,8 +106,10 @@ void WholeSolve(benchmark::State& state, const std::string& formulation) {
   state.counters["lidar_points"] = static_cast<double>(b.points);
   state.counters["rotation_error_deg"] = error_deg;
 }
-void BM_PerspectiveWholeSolve(benchmark::State& state) { WholeSolve(state, "perspective"); }
-void BM_SphereWholeSolve(benchmark::State& state) { WholeSolve(state, "sphere"); }
+void BM_PerspectiveWholeSolve(benchmark::State& state) {
+  WholeSolve(state, Formulation::kPerspective);
+}
+void BM_SphereWholeSolve(benchmark::State& state) { WholeSolve(state, Formulation::kSphere); }
 BENCHMARK(BM_PerspectiveWholeSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SphereWholeSolve)->Unit(benchmark::kMillisecond);
 

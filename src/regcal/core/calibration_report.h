@@ -4,10 +4,9 @@
 // "Calibration files").
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "regcal/core/rigid3.h"
 
@@ -23,8 +22,14 @@ struct RegionReport {
   std::vector<double> residual;  // per-moment residuals at the solution
 };
 
+// The moment equations a solve uses (docs/design.md, "Perspective
+// formulation", "Sphere formulation"); kAuto: perspective for a pinhole
+// camera, sphere otherwise. Their names in files and on the command line:
+// io/format_names.h.
+enum class Formulation { kAuto, kPerspective, kSphere };
+
 struct SolverReport {
-  std::string formulation;  // "perspective" or "sphere"
+  Formulation formulation = Formulation::kPerspective;  // the one used, never kAuto
   int iterations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;
@@ -34,20 +39,24 @@ struct SolverReport {
 };
 
 // Real-recording mode (docs/design.md, "Real recordings"): which mask was paired with which lidar
-// segment, and what was left out and why.
+// segment, and what was left out and why. Frames are counted from 0 (calibration.json writes
+// them from 1, docs/design.md, "File formats").
 struct PairRecord {
-  int frame = 1;  // 1-based
-  std::string mask;
-  std::string segment;
-  double iou = 0.0;  // overlap score of the pairing
-  long long mask_pixels_used = 0;
-  long long lidar_points_used = 0;
+  int frame = 0;
+  std::string mask;                 // mask name ("a+b" when several masks show the surface)
+  std::string segment;              // segment name, e.g. "plane 3" or "reflectivity 7 (of plane 3)"
+  double iou = 0.0;                 // overlap score of the pairing
+  long long mask_pixels_used = 0;   // after clipping to the lidar coverage
+  long long lidar_points_used = 0;  // after clipping to the image
 };
 
+// What a rejection names (its name in files: io/format_names.h).
+enum class RejectionKind { kMask, kSegment, kFrame };
+
 struct RejectionRecord {
-  int frame = 1;     // 1-based
-  std::string kind;  // "mask" or "segment"
-  std::string name;
+  int frame = 0;
+  RejectionKind kind = RejectionKind::kMask;
+  std::string name;  // the mask's or segment's name, or the frame's cloud path
   std::string reason;
 };
 
@@ -62,7 +71,8 @@ struct CalibrationReport {
   SolverReport solver;
   std::vector<RegionReport> regions;
   std::vector<std::string> warnings;
-  // Filled in the real-recording mode only.
+  // Filled in the real-recording mode only: the pairs of the last round, and
+  // the masks, segments and frames left out (in that order).
   std::vector<PairRecord> pairs;
   std::vector<RejectionRecord> rejected;
   double delta_initial_percent = -1.0;  // area-weighted over `pairs`, < 0 when not computed

@@ -55,7 +55,7 @@ Loaded LoadSynth(const test::TempDir& dir, bool scan) {
   SetWarningsEnabled(true);
   l.report.cam_from_lidar = synth.cam_from_lidar;
   l.report.initial_cam_from_lidar = synth.initial_cam_from_lidar;
-  l.report.solver.formulation = "perspective";
+  l.report.solver.formulation = Formulation::kPerspective;
   for (const Frame& f : l.scene.frames) {
     for (const RegionPair& pair : f.regions) {
       RegionReport r;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "regcal/core/error.h"
+#include "regcal/io/format_names.h"
 
 namespace regcal {
 namespace {
@@ -232,7 +233,8 @@ std::string CalibrationReportHtml(const CalibrationReport& report, const Camera&
   // Solver.
   const SolverReport& solver = report.solver;
   s << "<h2>Solver</h2>\n<table class=\"kv\" id=\"solver\">\n"
-    << "<tr><td>formulation</td><td>" << HtmlEscape(solver.formulation) << "</td></tr>\n"
+    << "<tr><td>formulation</td><td>" << HtmlEscape(FormulationName(solver.formulation))
+    << "</td></tr>\n"
     << "<tr><td>iterations</td><td>" << solver.iterations << "</td></tr>\n"
     << "<tr><td>initial cost</td><td>" << Format("%.6e", solver.initial_cost) << "</td></tr>\n"
     << "<tr><td>final cost</td><td>" << Format("%.6e", solver.final_cost) << "</td></tr>\n"

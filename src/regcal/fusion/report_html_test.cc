@@ -95,7 +95,7 @@ CalibrationReport SomeReport() {
   report.cam_from_lidar = SomePose();
   report.std_rotation_deg = Eigen::Vector3d(0.011, 0.022, 0.033);
   report.std_translation_m = Eigen::Vector3d(0.004, 0.005, 0.006);
-  report.solver.formulation = "perspective";
+  report.solver.formulation = Formulation::kPerspective;
   report.solver.iterations = 17;
   report.solver.initial_cost = 12.5;
   report.solver.final_cost = 1.25e-6;

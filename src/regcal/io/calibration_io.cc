@@ -10,6 +10,7 @@
 #include "regcal/core/error.h"
 #include "regcal/io/atomic_file.h"
 #include "regcal/io/camera_io.h"
+#include "regcal/io/format_names.h"
 #include "regcal/io/json_parse.h"
 #include "regcal/io/keyed_text.h"
 #include "regcal/io/kitti_calib.h"
@@ -183,7 +184,7 @@ std::string CalibrationToJson(const CalibrationReport& report) {
   doc["std_dev"]["rotation_deg"] = VectorToJson(report.std_rotation_deg);
   doc["std_dev"]["translation_m"] = VectorToJson(report.std_translation_m);
   OrderedJson& solver = doc["solver"];
-  solver["formulation"] = report.solver.formulation;
+  solver["formulation"] = FormulationName(report.solver.formulation);
   solver["iterations"] = report.solver.iterations;
   solver["initial_cost"] = report.solver.initial_cost;
   solver["final_cost"] = report.solver.final_cost;
@@ -212,7 +213,7 @@ std::string CalibrationToJson(const CalibrationReport& report) {
     OrderedJson pairs = OrderedJson::array();
     for (const PairRecord& p : report.pairs) {
       OrderedJson pair;
-      pair["frame"] = p.frame;
+      pair["frame"] = p.frame + 1;  // 1-based in the file
       pair["mask"] = p.mask;
       pair["segment"] = p.segment;
       pair["iou"] = p.iou;
@@ -224,8 +225,8 @@ std::string CalibrationToJson(const CalibrationReport& report) {
     OrderedJson rejected = OrderedJson::array();
     for (const RejectionRecord& r : report.rejected) {
       OrderedJson entry;
-      entry["frame"] = r.frame;
-      entry["kind"] = r.kind;
+      entry["frame"] = r.frame + 1;
+      entry["kind"] = RejectionKindName(r.kind);
       entry["name"] = r.name;
       entry["reason"] = r.reason;
       rejected.push_back(entry);

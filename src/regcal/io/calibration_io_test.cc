@@ -34,7 +34,7 @@ CalibrationReport MakeReport() {
   for (int r = 0; r < 6; ++r) {
     for (int c = 0; c < 6; ++c) report.covariance(r, c) = 1e-6 * (r + 1) * (c + 1) + (r == c);
   }
-  report.solver.formulation = "perspective";
+  report.solver.formulation = Formulation::kPerspective;
   report.solver.iterations = 17;
   report.solver.initial_cost = 12.5;
   report.solver.final_cost = 1.25e-9;
@@ -112,6 +112,37 @@ TEST(CalibrationIo, WritesEveryKeyOfTheSpec) {
   // Human-readable: each row of a pose on one line.
   EXPECT_CONTAINS(test::ReadFile(dir / "out/calibration.json"),
                   "\n    [0.0, 0.0, 0.0, 1.0]\n  ],\n  \"lidar_from_cam\": [\n");
+}
+
+// The real-recording records count frames from 0 in the library and from 1
+// in calibration.json (docs/design.md, "File formats"); kinds are written by
+// their names.
+TEST(CalibrationIo, PairsAndRejectionsAreWrittenWithFramesFromOne) {
+  TempDir dir;
+  CalibrationReport report = MakeReport();
+  report.pairs = {{0, "000", "plane 3", 0.75, 5000, 300},
+                  {2, "001+002", "plane 0", 0.5, 9000, 800}};
+  report.rejected = {{0, RejectionKind::kMask, "003", "too small"},
+                     {1, RejectionKind::kSegment, "reflectivity 7 (of plane 3)", "ambiguous"},
+                     {2, RejectionKind::kFrame, "frames/2.pcd", "disagrees"}};
+  report.delta_initial_percent = 40.0;
+  report.delta_final_percent = 10.0;
+  WriteCalibrationJson(dir / "calibration.json", report);
+  const Json doc = Json::parse(test::ReadFile(dir / "calibration.json"));
+  ASSERT_EQ(doc["pairs"].size(), 2u);
+  EXPECT_EQ(doc["pairs"][0]["frame"], 1);
+  EXPECT_EQ(doc["pairs"][0]["segment"], "plane 3");
+  EXPECT_EQ(doc["pairs"][0]["iou"], 0.75);
+  EXPECT_EQ(doc["pairs"][1]["frame"], 3);
+  EXPECT_EQ(doc["pairs"][1]["mask"], "001+002");
+  EXPECT_EQ(doc["pairs"][1]["lidar_points_used"], 800);
+  ASSERT_EQ(doc["rejected"].size(), 3u);
+  const char* kinds[3] = {"mask", "segment", "frame"};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(doc["rejected"][i]["frame"], i + 1);
+    EXPECT_EQ(doc["rejected"][i]["kind"], kinds[i]);
+  }
+  EXPECT_EQ(doc["delta_percent"], 10.0);
 }
 
 TEST(CalibrationIo, ReadCamFromLidarRoundTrip) {

@@ -14,6 +14,7 @@
 #include "regcal/core/error.h"
 #include "regcal/core/statistics.h"
 #include "regcal/fusion/fuse_cloud.h"
+#include "regcal/io/format_names.h"
 #include "regcal/region/common_visibility.h"
 #include "regcal/region/lidar_view.h"
 #include "regcal/region/region_overlap.h"
@@ -37,10 +38,10 @@ ScanPattern GridScanPattern(const ScanGrid& grid) {
 }
 
 std::string SegmentName(const std::vector<CloudSegment>& segments, size_t k) {
-  if (segments[k].kind == "reflectivity" && segments[k].parent >= 0)
-    return "reflectivity " + std::to_string(k) + " (of plane " +
-           std::to_string(segments[k].parent) + ")";
-  return segments[k].kind + " " + std::to_string(k);
+  if (segments[k].kind == SegmentKind::kReflectivity && segments[k].parent >= 0)
+    return SegmentKindName(SegmentKind::kReflectivity) + " " + std::to_string(k) + " (of " +
+           SegmentKindName(SegmentKind::kPlane) + " " + std::to_string(segments[k].parent) + ")";
+  return SegmentKindName(segments[k].kind) + " " + std::to_string(k);
 }
 
 // Image shift (pixels) of a rotation by `deg` near the optical axis.
@@ -131,7 +132,7 @@ void CompleteSegmentBoundaries(const PointCloud& cloud, const ScanPattern& scan,
   std::vector<int> owner(cloud.size(), -1);
   std::vector<size_t> order;
   for (size_t k = 0; k < segments->size(); ++k)
-    if ((*segments)[k].kind == "plane") {
+    if ((*segments)[k].kind == SegmentKind::kPlane) {
       order.push_back(k);
       for (int i : (*segments)[k].indices) owner[i] = static_cast<int>(k);
     }
@@ -314,10 +315,16 @@ struct FrameSegments {
 // The region pairs of every frame at `pose`: pairing, then clipping both
 // sides to the common part (docs/design.md, "Common visibility").
 struct RoundPairs {
+  // A pair's record and the pairing's match (kept to clip it again at a
+  // later pose).
+  struct Pair {
+    PairRecord record;
+    RegionMatch match;
+  };
   std::vector<Frame> frames;
-  std::vector<RecordingPair> pairs;
-  std::vector<RecordingRejection> rejected_masks;
-  std::vector<RecordingRejection> rejected_segments;
+  std::vector<Pair> pairs;
+  std::vector<RejectionRecord> rejected_masks;
+  std::vector<RejectionRecord> rejected_segments;
 };
 
 // The region overlap error delta (docs/design.md, "Conventions") of one pair, its mesh rasterised
@@ -335,22 +342,27 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
                        const std::vector<RecordingFrame>& frames,
                        const std::vector<FrameSegments>& segmented, const Rigid3d& pose,
                        const PairingOptions& pairing, const RecordingOptions& options,
-                       const std::vector<RecordingPair>* fixed = nullptr, bool clip_masks = true) {
+                       const std::vector<RoundPairs::Pair>* fixed = nullptr,
+                       bool clip_masks = true) {
   RoundPairs out;
   out.frames.resize(frames.size());
   for (size_t f = 0; f < frames.size(); ++f) {
     const FrameSegments& fs = segmented[f];
     PairingResult result;
     if (fixed) {
-      for (const RecordingPair& p : *fixed)
-        if (p.frame == static_cast<int>(f)) result.pairs.push_back(p.match);
+      for (const RoundPairs::Pair& p : *fixed)
+        if (p.record.frame == static_cast<int>(f)) result.pairs.push_back(p.match);
     } else {
       result = PairSegmentsWithMasks(camera, rays, pose, fs.regions, fs.pairing_masks, pairing);
     }
-    for (const auto& r : result.rejected_masks)
-      out.rejected_masks.push_back({static_cast<int>(f), frames[f].mask_names[r.index], r.reason});
-    for (const auto& r : result.rejected_segments)
-      out.rejected_segments.push_back({static_cast<int>(f), fs.regions[r.index].name, r.reason});
+    for (RejectionRecord r : result.rejected_masks) {
+      r.frame = static_cast<int>(f);
+      out.rejected_masks.push_back(std::move(r));
+    }
+    for (RejectionRecord r : result.rejected_segments) {
+      r.frame = static_cast<int>(f);
+      out.rejected_segments.push_back(std::move(r));
+    }
     out.frames[f].cloud_path = frames[f].cloud_path;
     out.frames[f].image_path = frames[f].image_path;
     // What the camera sees of the sweep at `pose` (occlusion-aware splats,
@@ -363,7 +375,7 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       std::string mask_name = frames[f].mask_names[match.mask];
       for (int m : match.extra_masks) mask_name += "+" + frames[f].mask_names[m];
       if (fs.excluded.count({match.mask, match.segment})) {
-        out.rejected_masks.push_back({static_cast<int>(f), mask_name,
+        out.rejected_masks.push_back({static_cast<int>(f), RejectionKind::kMask, mask_name,
                                       "paired with " + whole.name +
                                           ", left out: their regions overlapped badly at a "
                                           "solved pose (max_pair_delta_percent)"});
@@ -390,7 +402,7 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
         pair.lidar = fs.seen_meshes.Mesh(pair.name, whole, seen_local, fs.meshing, fs.grid);
       } catch (const Error& e) {
         out.rejected_masks.push_back(
-            {static_cast<int>(f), mask_name,
+            {static_cast<int>(f), RejectionKind::kMask, mask_name,
              "its segment (" + whole.name + ") cannot be meshed inside the image: " + e.what()});
         continue;
       }
@@ -467,18 +479,19 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
       }
       const long long kept = cv::countNonZero(pair.mask);
       if (kept < options.min_clipped_mask_pixels) {
-        out.rejected_masks.push_back({static_cast<int>(f), mask_name,
+        out.rejected_masks.push_back({static_cast<int>(f), RejectionKind::kMask, mask_name,
                                       "only " + std::to_string(kept) +
                                           " of its pixels lie where the lidar saw " + whole.name});
         continue;
       }
-      RecordingPair rp;
-      rp.frame = static_cast<int>(f);
-      rp.mask = mask_name;
-      rp.segment = whole.name;
+      RoundPairs::Pair rp;
+      rp.record.frame = static_cast<int>(f);
+      rp.record.mask = mask_name;
+      rp.record.segment = whole.name;
+      rp.record.iou = match.iou;
+      rp.record.mask_pixels_used = kept;
+      rp.record.lidar_points_used = static_cast<long long>(pair.lidar.points.size());
       rp.match = match;
-      rp.mask_pixels_used = kept;
-      rp.lidar_points_used = static_cast<int>(pair.lidar.points.size());
       out.pairs.push_back(rp);
       out.frames[f].regions.push_back(std::move(pair));
     }
@@ -486,9 +499,10 @@ RoundPairs PairAndClip(const Camera& camera, const PixelRays& rays,
   return out;
 }
 
-std::set<std::tuple<int, std::string, std::string>> PairKeys(const std::vector<RecordingPair>& p) {
+std::set<std::tuple<int, std::string, std::string>> PairKeys(
+    const std::vector<RoundPairs::Pair>& p) {
   std::set<std::tuple<int, std::string, std::string>> keys;
-  for (const auto& r : p) keys.emplace(r.frame, r.mask, r.segment);
+  for (const auto& r : p) keys.emplace(r.record.frame, r.record.mask, r.record.segment);
   return keys;
 }
 
@@ -520,6 +534,8 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
   const auto start_time = std::chrono::steady_clock::now();
   if (frames.empty()) throw Error("no frame to calibrate from; give --cloud, --image and --masks");
   RecordingCalibration out;
+  // Segments left out before the rounds, and frames left out by them.
+  std::vector<RejectionRecord> segment_rejections, frame_rejections;
 
   // 1. Segments of every cloud, meshed once (pose-independent).
   std::vector<FrameSegments> segmented(frames.size());
@@ -560,25 +576,27 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     // The ground: the sweep's largest plane.
     const CloudSegment* ground = nullptr;
     for (const CloudSegment& seg : fs.segments)
-      if (seg.kind == "plane" && (!ground || seg.indices.size() > ground->indices.size()))
+      if (seg.kind == SegmentKind::kPlane &&
+          (!ground || seg.indices.size() > ground->indices.size()))
         ground = &seg;
     if (ground) fs.ground_index = static_cast<int>(ground - fs.segments.data());
     for (size_t k = 0; k < fs.segments.size(); ++k) {
       const std::string name = SegmentName(fs.segments, k);
       if (!near_view(fs.segments[k].indices)) {
-        out.rejected_segments.push_back(
-            {static_cast<int>(f), name, "outside the camera's view at the start"});
+        segment_rejections.push_back({static_cast<int>(f), RejectionKind::kSegment, name,
+                                      "outside the camera's view at the start"});
         continue;
       }
       // A plane's silhouette holes (windows, dark paint) are filled on it,
       // except the ground's (what stands on it occludes it).
       const bool is_ground = &fs.segments[k] == ground;
       if (is_ground && !options.pair_ground) {
-        out.rejected_segments.push_back({static_cast<int>(f), name, "the ground (not paired)"});
+        segment_rejections.push_back(
+            {static_cast<int>(f), RejectionKind::kSegment, name, "the ground (not paired)"});
         continue;
       }
       SilhouetteFill fill;
-      if (options.surfaces.fill_holes && !is_ground && fs.segments[k].kind == "plane")
+      if (options.surfaces.fill_holes && !is_ground && fs.segments[k].kind == SegmentKind::kPlane)
         fill =
             FillSilhouette(frame.cloud.xyz, fs.grid, fs.segments[k].indices, &fs.segments[k].plane);
       try {
@@ -589,7 +607,8 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
         fs.regions.push_back(std::move(region));
         fs.segment_of_region.push_back(static_cast<int>(k));
       } catch (const Error& e) {
-        out.rejected_segments.push_back({static_cast<int>(f), name, e.what()});
+        segment_rejections.push_back(
+            {static_cast<int>(f), RejectionKind::kSegment, name, e.what()});
       }
     }
     // Surfaces of any shape over the scan grid (cars, poles, trunks, facades
@@ -627,7 +646,8 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
           fs.regions.push_back(std::move(region));
           fs.segment_of_region.push_back(-1);
         } catch (const Error& e) {
-          out.rejected_segments.push_back({static_cast<int>(f), name, e.what()});
+          segment_rejections.push_back(
+              {static_cast<int>(f), RejectionKind::kSegment, name, e.what()});
         }
       }
     }
@@ -833,8 +853,8 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
                         " m from the start, more than the start may be off (--initial-error); "
                         "the pairs disagree";
       std::string used;
-      for (const RecordingPair& rp : pairs.pairs)
-        used += (used.empty() ? "" : ", ") + rp.mask + "~" + rp.segment;
+      for (const RoundPairs::Pair& rp : pairs.pairs)
+        used += (used.empty() ? "" : ", ") + rp.record.mask + "~" + rp.record.segment;
       msg += " (pairs: " + used + ")";
       if (!solved)
         throw SolveError(msg + "; check the masks and the start, or raise --initial-error");
@@ -866,12 +886,12 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
         }
       if (!bad.empty() && static_cast<int>(pairs.pairs.size() - bad.size()) >= options.min_pairs) {
         for (const auto& [index, d] : bad) {
-          const RecordingPair& rp = pairs.pairs[index];
-          segmented[rp.frame].excluded.insert({rp.match.mask, rp.match.segment});
+          const RoundPairs::Pair& rp = pairs.pairs[index];
+          segmented[rp.record.frame].excluded.insert({rp.match.mask, rp.match.segment});
           out.report.warnings.push_back(
-              "round " + std::to_string(round + 1) + ": pair " + rp.mask + "~" + rp.segment +
-              " left out: its regions overlap " + std::to_string(static_cast<int>(d)) +
-              "% apart at the solved pose (more than " +
+              "round " + std::to_string(round + 1) + ": pair " + rp.record.mask + "~" +
+              rp.record.segment + " left out: its regions overlap " +
+              std::to_string(static_cast<int>(d)) + "% apart at the solved pose (more than " +
               std::to_string(static_cast<int>(options.max_pair_delta_percent)) +
               "%): not one surface");
         }
@@ -948,7 +968,7 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
       std::vector<size_t> active;
       for (size_t f = 0; f < kept.size(); ++f)
         if (kept[f]) active.push_back(f);
-      if (active.size() < 2 || (active.size() == 2 && !out.rejected_frames.empty())) break;
+      if (active.size() < 2 || (active.size() == 2 && !frame_rejections.empty())) break;
       std::vector<FrameFit> fit(kept.size());
       for (size_t f : active) {
         std::vector<size_t> rest;
@@ -1001,15 +1021,15 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
       const auto joint = solve_frames(rest);
       if (!joint) break;
       kept[worst] = false;
-      out.rejected_frames.push_back({worst, frames[worst].cloud_path, reason});
+      frame_rejections.push_back({worst, RejectionKind::kFrame, frames[worst].cloud_path, reason});
       out.report.warnings.push_back("frame " + std::to_string(worst + 1) + " (" +
                                     frames[worst].cloud_path + ") left out: " + reason);
       report = *joint;
       pose = report.cam_from_lidar;
       current.frames[worst].regions.clear();
-      std::vector<RecordingPair> pairs_kept;
-      for (RecordingPair& rp : current.pairs)
-        if (rp.frame != worst) pairs_kept.push_back(std::move(rp));
+      std::vector<RoundPairs::Pair> pairs_kept;
+      for (RoundPairs::Pair& rp : current.pairs)
+        if (rp.record.frame != worst) pairs_kept.push_back(std::move(rp));
       current.pairs = std::move(pairs_kept);
     }
   }
@@ -1098,11 +1118,15 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
   out.report.solver.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
           .count();
-  out.pairs = current.pairs;
+  for (const RoundPairs::Pair& p : current.pairs) out.report.pairs.push_back(p.record);
   out.frames = current.frames;
   for (auto& fs : segmented) out.segments.push_back(std::move(fs.regions));
-  for (const auto& r : current.rejected_masks) out.rejected_masks.push_back(r);
-  for (const auto& r : current.rejected_segments) out.rejected_segments.push_back(r);
+  std::vector<RejectionRecord>& rejected = out.report.rejected;
+  rejected = current.rejected_masks;
+  rejected.insert(rejected.end(), segment_rejections.begin(), segment_rejections.end());
+  rejected.insert(rejected.end(), current.rejected_segments.begin(),
+                  current.rejected_segments.end());
+  rejected.insert(rejected.end(), frame_rejections.begin(), frame_rejections.end());
   return out;
 }
 

@@ -121,29 +121,11 @@ struct RecordingOptions {
   double frame_disagreement_min_percent = 5.0;
 };
 
-struct RecordingPair {
-  int frame = 0;
-  std::string mask;     // mask name
-  std::string segment;  // segment name, e.g. "plane 3" or "reflectivity 7 (of plane 3)"
-  RegionMatch match;
-  long long mask_pixels_used = 0;  // after clipping to the lidar coverage
-  int lidar_points_used = 0;       // after clipping to the image
-};
-
-struct RecordingRejection {
-  int frame = 0;
-  std::string name;
-  std::string reason;
-};
-
 struct RecordingCalibration {
+  // With report.pairs the pairs used in the last round and report.rejected
+  // the masks, segments and frames (name: the cloud's path) left out.
   CalibrationReport report;
-  std::vector<RecordingPair> pairs;  // used in the last round
-  std::vector<Frame> frames;         // those pairs, clipped (for overlays and reports)
-  std::vector<RecordingRejection> rejected_masks;
-  std::vector<RecordingRejection> rejected_segments;
-  // Frames left out of the joint solve (name: the cloud's path).
-  std::vector<RecordingRejection> rejected_frames;
+  std::vector<Frame> frames;  // report.pairs, clipped (for overlays and reports)
   std::vector<int> segments_per_frame;
   std::vector<std::vector<LidarRegion>> segments;  // per frame, meshed, whole
   int rounds = 0;

@@ -78,7 +78,7 @@ TEST(RecordingCalibration, GenericMasksAndAWholeSweepGiveThePose) {
     rotation_in_sigmas.push_back(rotation.back() / result.report.std_rotation_deg.norm());
     translation_in_sigmas.push_back(translation.back() / result.report.std_translation_m.norm());
     EXPECT_LE(result.delta_final_percent, result.delta_initial_percent) << "seed " << seed;
-    EXPECT_GE(result.pairs.size(), 3u) << "seed " << seed;
+    EXPECT_GE(result.report.pairs.size(), 3u) << "seed " << seed;
     const CalibrationReport hand = Calibrate(scene.camera, FramesFromSynthScene(scene, {}),
                                              scene.initial_cam_from_lidar, solve);
     hand_rotation.push_back(RotationErrorDeg(hand.cam_from_lidar, scene.cam_from_lidar));
@@ -176,8 +176,10 @@ TEST(RecordingCalibration, AFrameThatDisagreesIsNamedAndLeftOut) {
         CalibrateRecording(camera, frames, first.initial_cam_from_lidar, {});
     const RecordingCalibration kept_all =
         CalibrateRecording(camera, frames, first.initial_cam_from_lidar, off);
-    EXPECT_TRUE(kept_all.rejected_frames.empty());
-    for (const RecordingRejection& r : checked.rejected_frames) {
+    for (const RejectionRecord& r : kept_all.report.rejected)
+      EXPECT_NE(r.kind, RejectionKind::kFrame) << r.name;
+    for (const RejectionRecord& r : checked.report.rejected) {
+      if (r.kind != RejectionKind::kFrame) continue;
       if (r.frame == 3)
         ++odd_named;
       else
@@ -232,7 +234,7 @@ TEST(RecordingCalibration, APairThatDisagreesIsLeftOut) {
       continue;
     }
     bool paired_at_all = false;
-    for (const RecordingPair& p : kept.pairs)
+    for (const PairRecord& p : kept.report.pairs)
       paired_at_all = paired_at_all || p.mask == frame.mask_names[moved];
     if (!paired_at_all) continue;  // the pairing itself refused it: nothing to test
     ++seeds;
@@ -241,7 +243,7 @@ TEST(RecordingCalibration, APairThatDisagreesIsLeftOut) {
       named = named || (w.find(frame.mask_names[moved]) != std::string::npos &&
                         w.find("left out") != std::string::npos);
     bool still_used = false;
-    for (const RecordingPair& p : by_default.pairs)
+    for (const PairRecord& p : by_default.report.pairs)
       still_used = still_used || p.mask == frame.mask_names[moved];
     if (named && !still_used) ++left_out;
     rotation_kept.push_back(RotationErrorDeg(kept.report.cam_from_lidar, scene.cam_from_lidar));

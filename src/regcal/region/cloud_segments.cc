@@ -15,25 +15,24 @@
 //   N = Na + Nb, c = (Na ca + Nb cb) / N,
 //   M = Ma + Mb + (Na Nb / N) (ca - cb)(ca - cb)^T.
 #include "regcal/region/cloud_segments.h"
-#include "regcal/region/lidar_region.h"
-
-#include <algorithm>
-#include <map>
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <numeric>
-#include <sstream>
-#include <unordered_map>
-
-#include <Eigen/Eigenvalues>
 
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
 #include "regcal/core/error.h"
 #include "regcal/core/rigid3.h"  // kPi
+#include "regcal/region/lidar_region.h"
 
 namespace regcal {
 namespace {
@@ -69,7 +68,7 @@ struct PlaneFit {
   Plane plane;
   double rms = 0.0;
   Eigen::Vector2d extent = Eigen::Vector2d::Zero();  // larger first
-  double linearity = 0.0;  // l1 / l2: 0 for points on a line
+  double linearity = 0.0;                            // l1 / l2: 0 for points on a line
 };
 
 PlaneFit FitMoments(const Moments& m) {
@@ -93,7 +92,7 @@ PlaneFit FitMoments(const Moments& m) {
 struct Graph {
   std::vector<int> cloud_index;  // point -> index in the input cloud
   std::vector<Eigen::Vector3d> xyz;
-  std::vector<int> row;          // ring position by ascending elevation, or -1
+  std::vector<int> row;  // ring position by ascending elevation, or -1
   std::vector<int> offsets;
   std::vector<int> neighbours;
   int Size() const { return static_cast<int>(xyz.size()); }
@@ -166,17 +165,16 @@ class RingImage {
     std::vector<int> id_pos(n);
     azimuth_.resize(n);
     for (int i = 0; i < n; ++i) {
-      id_pos[i] = static_cast<int>(std::lower_bound(ids.begin(), ids.end(), ring_id[i]) -
-                                   ids.begin());
+      id_pos[i] =
+          static_cast<int>(std::lower_bound(ids.begin(), ids.end(), ring_id[i]) - ids.begin());
       sum_el[id_pos[i]] += std::atan2(xyz[i].z(), xyz[i].head<2>().norm());
       ++count[id_pos[i]];
       azimuth_[i] = std::atan2(xyz[i].y(), xyz[i].x());
     }
     std::vector<int> order(ids.size());
     std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return sum_el[a] / count[a] < sum_el[b] / count[b];
-    });
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return sum_el[a] / count[a] < sum_el[b] / count[b]; });
     std::vector<int> row_of_id(ids.size());
     for (size_t r = 0; r < order.size(); ++r) row_of_id[order[r]] = static_cast<int>(r);
     row_.resize(n);
@@ -432,8 +430,8 @@ struct Segment {
   PlaneFit fit;
 };
 
-bool Joins(const Graph& graph, const Normals& normals, int q, const Plane& plane,
-           double cos_smooth, double max_distance) {
+bool Joins(const Graph& graph, const Normals& normals, int q, const Plane& plane, double cos_smooth,
+           double max_distance) {
   return normals.valid[q] && std::abs(normals.normal[q].dot(plane.normal)) >= cos_smooth &&
          std::abs(plane.SignedDistance(graph.xyz[q])) <= max_distance;
 }
@@ -563,9 +561,9 @@ void MergeCoplanar(const Graph& graph, const SegmentationOptions& options,
     Moments merged = sa.moments;
     merged.Merge(sb.moments);
     const PlaneFit fit = FitMoments(merged);
-    const double pooled = std::sqrt((sa.moments.count * sa.fit.rms * sa.fit.rms +
-                                     sb.moments.count * sb.fit.rms * sb.fit.rms) /
-                                    merged.count);
+    const double pooled = std::sqrt(
+        (sa.moments.count * sa.fit.rms * sa.fit.rms + sb.moments.count * sb.fit.rms * sb.fit.rms) /
+        merged.count);
     if (fit.rms > options.max_rms || fit.rms > 1.5 * pooled + 0.005) continue;
     const int keep = sa.points.size() >= sb.points.size() ? a : b;
     const int gone = keep == a ? b : a;
@@ -663,8 +661,13 @@ class ReflectivitySplitter {
  public:
   ReflectivitySplitter(const Graph& graph, const std::vector<float>& intensity,
                        const SegmentationOptions& options, float epsilon)
-      : graph_(graph), intensity_(intensity), options_(options), epsilon_(epsilon),
-        in_plane_(graph.Size(), 0), in_set_(graph.Size(), 0), mark_(graph.Size(), 0) {}
+      : graph_(graph),
+        intensity_(intensity),
+        options_(options),
+        epsilon_(epsilon),
+        in_plane_(graph.Size(), 0),
+        in_set_(graph.Size(), 0),
+        mark_(graph.Size(), 0) {}
 
   std::vector<std::vector<int>> Split(const std::vector<int>& plane_points) {
     parts_.clear();
@@ -777,7 +780,7 @@ class ReflectivitySplitter {
 }  // namespace
 
 void ExtendPlanesAcrossRingGaps(const PointCloud& cloud, double plane_distance,
-                          std::vector<CloudSegment>* segments) {
+                                std::vector<CloudSegment>* segments) {
   if (cloud.ring.size() != cloud.size() || cloud.size() == 0) return;
   constexpr int kBins = 720;
   // Rings ordered by mean elevation (RingStructure positions); points per ring.
@@ -799,10 +802,10 @@ void ExtendPlanesAcrossRingGaps(const PointCloud& cloud, double plane_distance,
   }
   std::vector<char> owned(cloud.size(), 0);
   for (const auto& seg : *segments)
-    if (seg.kind == "plane")
+    if (seg.kind == SegmentKind::kPlane)
       for (int i : seg.indices) owned[i] = 1;
   for (auto& seg : *segments) {
-    if (seg.kind != "plane" || seg.indices.empty()) continue;
+    if (seg.kind != SegmentKind::kPlane || seg.indices.empty()) continue;
     for (int direction : {-1, 1}) {
       for (int step = 0; step < 3; ++step) {
         int edge = direction < 0 ? num_rings : -1;
@@ -818,7 +821,8 @@ void ExtendPlanesAcrossRingGaps(const PointCloud& cloud, double plane_distance,
         for (int i : points_of_rank[next]) {
           if (owned[i]) continue;
           const int b = AzimuthBin(cloud.xyz[i], kBins);
-          if (!(edge_count[b] || edge_count[(b + 1) % kBins] || edge_count[(b + kBins - 1) % kBins]))
+          if (!(edge_count[b] || edge_count[(b + 1) % kBins] ||
+                edge_count[(b + kBins - 1) % kBins]))
             continue;
           if (std::abs(seg.plane.SignedDistance(cloud.xyz[i])) > plane_distance) continue;
           added.push_back(i);
@@ -833,7 +837,6 @@ void ExtendPlanesAcrossRingGaps(const PointCloud& cloud, double plane_distance,
     }
   }
 }
-
 
 std::vector<CloudSegment> SegmentPlanes(const PointCloud& cloud,
                                         const SegmentationOptions& options) {
@@ -895,9 +898,8 @@ std::vector<CloudSegment> SegmentPlanes(const PointCloud& cloud,
       planes.push_back(std::move(segment));
     }
   }
-  std::sort(planes.begin(), planes.end(), [](const Segment& a, const Segment& b) {
-    return a.points.size() > b.points.size();
-  });
+  std::sort(planes.begin(), planes.end(),
+            [](const Segment& a, const Segment& b) { return a.points.size() > b.points.size(); });
 
   const bool split = options.split_by_reflectivity && !cloud.intensity.empty();
   float epsilon = 0.0f;
@@ -919,7 +921,7 @@ std::vector<CloudSegment> SegmentPlanes(const PointCloud& cloud,
               [](const auto& a, const auto& b) { return a.size() > b.size(); });
     for (const std::vector<int>& part : parts) {
       CloudSegment segment = MakeSegment(graph, cloud.intensity, part, plane.fit.plane);
-      segment.kind = "reflectivity";
+      segment.kind = SegmentKind::kReflectivity;
       segment.parent = parent;
       result.push_back(std::move(segment));
     }

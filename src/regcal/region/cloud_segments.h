@@ -74,11 +74,14 @@ struct SegmentationOptions {
   int reflectivity_levels = 3;
 };
 
+// kPlane: a planar segment of the geometry; kReflectivity: a part of the plane
+// segments[parent] set apart by its intensity. Their names in segment names
+// ("plane 3"): io/format_names.h.
+enum class SegmentKind { kPlane, kReflectivity };
+
 struct CloudSegment {
-  // "plane": a planar segment of the geometry; "reflectivity": a part of the
-  // plane segments[parent] set apart by its intensity.
-  std::string kind = "plane";
-  int parent = -1;           // index into the result, for "reflectivity"
+  SegmentKind kind = SegmentKind::kPlane;
+  int parent = -1;           // index into the result, for kReflectivity
   std::vector<int> indices;  // into the input cloud, ascending
   Plane plane;               // least squares; normal toward the sensor (offset < 0)
   double rms = 0.0;          // RMS distance of the points to `plane` (metres)

@@ -14,6 +14,7 @@
 #include "regcal/core/error.h"
 #include "regcal/core/rigid3.h"
 #include "regcal/io/cloud_io.h"
+#include "regcal/io/format_names.h"
 #include "regcal/region/lidar_region.h"
 
 namespace regcal {
@@ -158,7 +159,7 @@ std::vector<const CloudSegment*> SegmentsOf(const std::vector<CloudSegment>& seg
                                             const std::vector<Object>& truth, Object object) {
   std::vector<const CloudSegment*> found;
   for (const CloudSegment& s : segments) {
-    if (s.kind != "plane") continue;
+    if (s.kind != SegmentKind::kPlane) continue;
     int on = 0;
     for (int i : s.indices) on += truth[i] == object;
     if (2 * on > static_cast<int>(s.indices.size())) found.push_back(&s);
@@ -214,7 +215,7 @@ TEST_F(SyntheticScene, RingCloudGivesGroundWallsAndBoxFaces) {
   for (const CloudSegment& s : segments) {
     int clutter = 0;
     for (int i : s.indices) clutter += truth[i] == kBush || truth[i] == kPole;
-    EXPECT_LT(clutter, 0.02 * s.indices.size() + 3) << s.kind << " of " << s.indices.size();
+    EXPECT_LT(clutter, 0.02 * s.indices.size() + 3) << SegmentKindName(s.kind) << " of " << s.indices.size();
   }
 }
 
@@ -229,12 +230,12 @@ TEST_F(SyntheticScene, PlaneSegmentsMesh) {
       points.push_back(scene_->cloud.xyz[i]);
       rings.push_back(scene_->cloud.ring[i]);
     }
-    SCOPED_TRACE("segment " + std::to_string(k) + " " + s.kind);
+    SCOPED_TRACE("segment " + std::to_string(k) + " " + SegmentKindName(s.kind));
     LidarRegion region;
     ASSERT_NO_THROW(region = MeshFromPoints("segment", points, rings, MeshingOptions()));
     EXPECT_GT(region.mesh.Area(), 0.0);
     EXPECT_LT(AngleDeg(region.plane.normal, s.plane.normal), 1.0);
-    planes += s.kind == "plane";
+    planes += s.kind == SegmentKind::kPlane;
   }
   EXPECT_GE(planes, 5);
 }
@@ -255,7 +256,7 @@ TEST_F(SyntheticScene, BrightSignAndStripeBecomeReflectivityParts) {
     const int parent = static_cast<int>(planes[0] - segments.data());
     int parts = 0;
     for (const CloudSegment& s : segments) {
-      if (s.kind != "reflectivity" || s.parent != parent) continue;
+      if (s.kind != SegmentKind::kReflectivity || s.parent != parent) continue;
       ++parts;
       int on = 0;
       for (int i : s.indices) on += inside(cloud.xyz[i]);
@@ -279,7 +280,8 @@ TEST_F(SyntheticScene, BrightSignAndStripeBecomeReflectivityParts) {
   // Without the option, planes only.
   SegmentationOptions no_split;
   no_split.split_by_reflectivity = false;
-  for (const CloudSegment& s : SegmentPlanes(cloud, no_split)) EXPECT_EQ(s.kind, "plane");
+  for (const CloudSegment& s : SegmentPlanes(cloud, no_split))
+    EXPECT_EQ(s.kind, SegmentKind::kPlane);
 }
 
 TEST_F(SyntheticScene, RingsRecoveredFromElevationWithoutRingField) {
@@ -398,7 +400,7 @@ TEST(CloudSegments, RealSweepHasTheRoadAndManyPlanes) {
   const CloudSegment* road = nullptr;
   int planes_100 = 0, parts = 0;
   for (const CloudSegment& s : segments) {
-    if (s.kind == "reflectivity") {
+    if (s.kind == SegmentKind::kReflectivity) {
       ++parts;
       continue;
     }

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -13,7 +12,6 @@
 
 namespace regcal {
 namespace {
-
 
 std::string Percent(double f) {
   char buf[32];
@@ -159,9 +157,10 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
     }
     mask_pixels[m] = cv::countNonZero(masks[m]);
     if (mask_pixels[m] < options.min_mask_pixels) {
-      prepared.rejected.push_back(
-          {static_cast<int>(m), "too small (" + std::to_string(mask_pixels[m]) + " pixels, below " +
-                                    std::to_string(options.min_mask_pixels) + ")"});
+      prepared.rejected.push_back({0, RejectionKind::kMask, prepared.names[m],
+                                   "too small (" + std::to_string(mask_pixels[m]) +
+                                       " pixels, below " + std::to_string(options.min_mask_pixels) +
+                                       ")"});
       continue;
     }
     // Thickness 2 A / P: a line, a pole or a curb is all boundary, and
@@ -180,10 +179,12 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
       const double thickness = perimeter > 0 ? 2.0 * mask_pixels[m] / perimeter : 0.0;
       mask_thickness[m] = thickness;
       if (thickness < options.min_thickness_px) {
-        prepared.rejected.push_back(
-            {static_cast<int>(m), "too thin (" + Fixed(thickness, 1) + " px across on average, "
-                                  "below " + Fixed(options.min_thickness_px, 0) +
-                                  "): its outline would decide everything"});
+        prepared.rejected.push_back({0, RejectionKind::kMask, prepared.names[m],
+                                     "too thin (" + Fixed(thickness, 1) +
+                                         " px across on average, "
+                                         "below " +
+                                         Fixed(options.min_thickness_px, 0) +
+                                         "): its outline would decide everything"});
         continue;
       }
     }
@@ -222,8 +223,7 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
 PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
                                     const Rigid3d& cam_from_lidar,
                                     const std::vector<LidarRegion>& segments,
-                                    const PairingMasks& prepared,
-                                    const PairingOptions& options) {
+                                    const PairingMasks& prepared, const PairingOptions& options) {
   PairingResult result;
   const int s = std::max(1, options.grid_scale);
   const cv::Size grid_size((camera.width + s - 1) / s, (camera.height + s - 1) / s);
@@ -249,28 +249,33 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   for (size_t k = 0; k < num_segments; ++k) {
     const LidarRegion& seg = segments[k];
     const std::vector<int> seen = PointsSeenByCamera(seg.points, camera, cam_from_lidar);
-    seen_fraction[k] = seg.points.empty() ? 0.0 : static_cast<double>(seen.size()) / seg.points.size();
+    seen_fraction[k] =
+        seg.points.empty() ? 0.0 : static_cast<double>(seen.size()) / seg.points.size();
     if (static_cast<int>(seen.size()) < options.min_segment_points) {
-      result.rejected_segments.push_back(
-          {static_cast<int>(k), std::to_string(seen.size()) + " of its points project into the "
-                                "image (fewer than " + std::to_string(options.min_segment_points) +
-                                ")"});
+      result.rejected_segments.push_back({0, RejectionKind::kSegment, segments[k].name,
+                                          std::to_string(seen.size()) +
+                                              " of its points project into the "
+                                              "image (fewer than " +
+                                              std::to_string(options.min_segment_points) + ")"});
       continue;
     }
     if (seen_fraction[k] < options.min_segment_seen) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k), "only " + Percent(seen_fraction[k]) + " of its points are in the image"});
+          {0, RejectionKind::kSegment, segments[k].name,
+           "only " + Percent(seen_fraction[k]) + " of its points are in the image"});
       continue;
     }
     const double angle = seg.planar ? ViewingAngleDeg(seg, seen, cam_from_lidar) : 0.0;
     if (angle > options.max_viewing_angle_deg) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k), "seen nearly edge-on (" + Fixed(angle, 0) + " deg from its normal)"});
+          {0, RejectionKind::kSegment, segments[k].name,
+           "seen nearly edge-on (" + Fixed(angle, 0) + " deg from its normal)"});
       continue;
     }
     footprint[k] = ToPixelSet(ProjectedFootprint(camera, cam_from_lidar, seg, s));
     if (footprint[k].pixels.empty()) {
-      result.rejected_segments.push_back({static_cast<int>(k), "its mesh projects to no pixel"});
+      result.rejected_segments.push_back(
+          {0, RejectionKind::kSegment, segments[k].name, "its mesh projects to no pixel"});
       continue;
     }
     // What the lidar covered of the part of the surface inside the image.
@@ -278,7 +283,8 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     in_image.scan = seg.scan;
     for (int i : seen) in_image.points.push_back(seg.points[i]);
     in_image.mesh.vertices = seg.mesh.vertices;
-    const std::vector<int> vertex_seen = PointsSeenByCamera(seg.mesh.vertices, camera, cam_from_lidar);
+    const std::vector<int> vertex_seen =
+        PointsSeenByCamera(seg.mesh.vertices, camera, cam_from_lidar);
     std::vector<bool> inside(seg.mesh.vertices.size(), false);
     for (int i : vertex_seen) inside[i] = true;
     for (const auto& f : seg.mesh.faces)
@@ -318,9 +324,8 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     match->segment = static_cast<int>(k);
     match->mask_covered = all > 0 ? static_cast<double>(count) / all : 0.0;
     match->segment_seen = seen_fraction[k];
-    match->footprint_centroid_px =
-        Eigen::Vector2d(s * (footprint[k].centroid.x + 0.5) - 0.5,
-                        s * (footprint[k].centroid.y + 0.5) - 0.5);
+    match->footprint_centroid_px = Eigen::Vector2d(s * (footprint[k].centroid.x + 0.5) - 0.5,
+                                                   s * (footprint[k].centroid.y + 0.5) - 0.5);
     match->footprint_fraction =
         static_cast<double>(footprint[k].pixels.size()) / (grid_size.width * grid_size.height);
     match->footprint_at_border = footprint[k].box.x <= 0 || footprint[k].box.y <= 0 ||
@@ -416,9 +421,9 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     if (best < 0 || best_iou < options.min_iou) continue;
     if (second > options.max_ambiguity * best_iou) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k), "ambiguous: it matches mask '" + mask_names[best] + "' (IoU " +
-                                    Fixed(best_iou) + ") and another almost as well (IoU " +
-                                    Fixed(second) + ")"});
+          {0, RejectionKind::kSegment, segments[k].name,
+           "ambiguous: it matches mask '" + mask_names[best] + "' (IoU " + Fixed(best_iou) +
+               ") and another almost as well (IoU " + Fixed(second) + ")"});
       continue;
     }
     chosen_by[best].push_back(static_cast<int>(k));
@@ -445,7 +450,8 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
       cv::bitwise_and(part, explained, both);
       if (count <= 0 || cv::countNonZero(both) > 0.2 * count) {
         result.rejected_segments.push_back(
-            {k, "mask '" + mask_names[m] + "' is already paired there with a better segment"});
+            {0, RejectionKind::kSegment, segments[k].name,
+             "mask '" + mask_names[m] + "' is already paired there with a better segment"});
         continue;
       }
       explained |= part;
@@ -496,45 +502,50 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   for (size_t m = 0; m < num_masks; ++m) {
     if (!mask_usable[m] || mask_paired[m]) continue;
     if (candidates[m].empty()) {
-      result.rejected_masks.push_back({static_cast<int>(m), "no lidar segment projects near it"});
+      result.rejected_masks.push_back(
+          {0, RejectionKind::kMask, mask_names[m], "no lidar segment projects near it"});
       continue;
     }
-    const RegionMatch& best = *std::max_element(
-        candidates[m].begin(), candidates[m].end(),
-        [&](const RegionMatch& a, const RegionMatch& b) { return iou[m][a.segment] < iou[m][b.segment]; });
+    const RegionMatch& best = *std::max_element(candidates[m].begin(), candidates[m].end(),
+                                                [&](const RegionMatch& a, const RegionMatch& b) {
+                                                  return iou[m][a.segment] < iou[m][b.segment];
+                                                });
     const double best_iou = iou[m][best.segment];
     if (best_iou <= 0.0) {
-      const RegionMatch& most = *std::max_element(
-          candidates[m].begin(), candidates[m].end(),
-          [](const RegionMatch& a, const RegionMatch& b) { return a.mask_covered < b.mask_covered; });
+      const RegionMatch& most = *std::max_element(candidates[m].begin(), candidates[m].end(),
+                                                  [](const RegionMatch& a, const RegionMatch& b) {
+                                                    return a.mask_covered < b.mask_covered;
+                                                  });
       if (options.min_mask_covered > 0.0 && most.mask_covered < options.min_mask_covered) {
         result.rejected_masks.push_back(
-            {static_cast<int>(m),
+            {0, RejectionKind::kMask, mask_names[m],
              "mostly outside what the lidar saw of any nearby segment (at "
              "best " +
                  Percent(most.mask_covered) + " covered, by " + segment_name(most.segment) + ")"});
       } else {
-        result.rejected_masks.push_back({static_cast<int>(m),
+        result.rejected_masks.push_back({0, RejectionKind::kMask, mask_names[m],
                                          "no nearby segment overlaps it, even shifted within the "
                                          "search radius (the nearest: " +
                                              segment_name(most.segment) +
                                              "): the lidar did not see this surface as a plane"});
       }
     } else if (best_iou < options.min_iou) {
-      result.rejected_masks.push_back(
-          {static_cast<int>(m), "no segment matches it well (best " + segment_name(best.segment) +
-                                    ", IoU " + Fixed(best_iou) + " < " + Fixed(options.min_iou) +
-                                    "): not planar, or it covers several surfaces"});
+      result.rejected_masks.push_back({0, RejectionKind::kMask, mask_names[m],
+                                       "no segment matches it well (best " +
+                                           segment_name(best.segment) + ", IoU " + Fixed(best_iou) +
+                                           " < " + Fixed(options.min_iou) +
+                                           "): not planar, or it covers several surfaces"});
     } else if (choice_of_segment[best.segment] >= 0) {
       result.rejected_masks.push_back(
-          {static_cast<int>(m), "its best segment " + segment_name(best.segment) +
-                                    " matches mask '" + mask_names[choice_of_segment[best.segment]] +
-                                    "' better"});
+          {0, RejectionKind::kMask, mask_names[m],
+           "its best segment " + segment_name(best.segment) + " matches mask '" +
+               mask_names[choice_of_segment[best.segment]] + "' better"});
     } else {
-      result.rejected_masks.push_back(
-          {static_cast<int>(m), "ambiguous: its best segment " + segment_name(best.segment) +
-                                    " (IoU " + Fixed(best_iou) + ") matches another mask almost "
-                                    "as well"});
+      result.rejected_masks.push_back({0, RejectionKind::kMask, mask_names[m],
+                                       "ambiguous: its best segment " + segment_name(best.segment) +
+                                           " (IoU " + Fixed(best_iou) +
+                                           ") matches another mask almost "
+                                           "as well"});
     }
   }
   return result;

@@ -6,12 +6,12 @@
 // planar, large enough, mostly seen by both sensors and unambiguous.
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
 #include "regcal/camera/camera.h"
+#include "regcal/core/calibration_report.h"
 #include "regcal/core/rigid3.h"
 #include "regcal/region/common_visibility.h"
 #include "regcal/region/lidar_region.h"
@@ -53,12 +53,12 @@ struct PairingOptions {
 struct RegionMatch {
   int mask = -1;
   int segment = -1;
-  double iou = 0.0;             // after the shift
-  double iou_unshifted = 0.0;   // at the current pose
-  double shift_px = 0.0;        // the shift applied (full-resolution pixels)
-  cv::Point shift{0, 0};        // the same, on the scoring grid
-  double mask_covered = 0.0;    // fraction of the mask inside the lidar coverage
-  double segment_seen = 0.0;    // fraction of the segment's points in the image
+  double iou = 0.0;            // after the shift
+  double iou_unshifted = 0.0;  // at the current pose
+  double shift_px = 0.0;       // the shift applied (full-resolution pixels)
+  cv::Point shift{0, 0};       // the same, on the scoring grid
+  double mask_covered = 0.0;   // fraction of the mask inside the lidar coverage
+  double segment_seen = 0.0;   // fraction of the segment's points in the image
   // The segment's projected footprint: its centroid (full-resolution
   // pixels), its share of the image, and whether it reaches the image's
   // border (its shift is then not the pose error's alone).
@@ -70,19 +70,15 @@ struct RegionMatch {
   std::vector<int> extra_masks;
 };
 
-struct PairingRejection {
-  int index = -1;
-  std::string reason;
-};
-
 struct PairingResult {
   std::vector<RegionMatch> pairs;
   // Every (mask, segment) scored with the segment moved toward the mask by
   // their centroids' difference (within the search radius), before any
   // consensus: the evidence a pose correction can be voted from.
   std::vector<RegionMatch> candidates;
-  std::vector<PairingRejection> rejected_masks;
-  std::vector<PairingRejection> rejected_segments;
+  // Named by the mask's or segment's name, frame 0 (the caller's to set).
+  std::vector<RejectionRecord> rejected_masks;
+  std::vector<RejectionRecord> rejected_segments;
 };
 
 // The masks of one frame as the pairing scores them (on its grid, with their
@@ -94,10 +90,10 @@ struct PairingMasks {
   std::vector<std::string> names;
   std::vector<cv::Mat1b> small;
   std::vector<bool> usable;
-  std::vector<long long> pixels;     // full resolution
-  std::vector<cv::Rect> box;         // on the grid
-  std::vector<double> thickness;     // 2 area / perimeter, full-resolution pixels
-  std::vector<PairingRejection> rejected;
+  std::vector<long long> pixels;  // full resolution
+  std::vector<cv::Rect> box;      // on the grid
+  std::vector<double> thickness;  // 2 area / perimeter, full-resolution pixels
+  std::vector<RejectionRecord> rejected;
 };
 PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::string>& mask_names,
                                  const std::vector<cv::Mat1b>& masks,

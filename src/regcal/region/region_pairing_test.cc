@@ -134,18 +134,21 @@ TEST(RegionPairing, UnmatchedTinyAndAmbiguousMasksAreLeftOutWithTheirReason) {
     EXPECT_EQ(m.mask, m.segment);
     EXPECT_NE(m.segment, 2) << "wall 2 matches two masks equally well";
   }
-  auto reason_of = [](const std::vector<PairingRejection>& rejections, int index) {
-    for (const PairingRejection& r : rejections)
-      if (r.index == index) return r.reason;
+  auto reason_of = [](const std::vector<RejectionRecord>& rejections, const std::string& name) {
+    for (const RejectionRecord& r : rejections)
+      if (r.name == name) return r.reason;
     return std::string("<not rejected>");
   };
-  EXPECT_NE(reason_of(result.rejected_masks, 3).find("no lidar segment projects near it"),
+  EXPECT_NE(reason_of(result.rejected_masks, "nowhere").find("no lidar segment projects near it"),
             std::string::npos)
-      << reason_of(result.rejected_masks, 3);
-  EXPECT_NE(reason_of(result.rejected_masks, 4).find("too small"), std::string::npos)
-      << reason_of(result.rejected_masks, 4);
-  EXPECT_NE(reason_of(result.rejected_segments, 2).find("ambiguous"), std::string::npos)
-      << reason_of(result.rejected_segments, 2);
+      << reason_of(result.rejected_masks, "nowhere");
+  EXPECT_NE(reason_of(result.rejected_masks, "tiny").find("too small"), std::string::npos)
+      << reason_of(result.rejected_masks, "tiny");
+  EXPECT_NE(reason_of(result.rejected_segments, "wall 2").find("ambiguous"), std::string::npos)
+      << reason_of(result.rejected_segments, "wall 2");
+  for (const RejectionRecord& r : result.rejected_masks) EXPECT_EQ(r.kind, RejectionKind::kMask);
+  for (const RejectionRecord& r : result.rejected_segments)
+    EXPECT_EQ(r.kind, RejectionKind::kSegment);
 }
 
 }  // namespace

@@ -195,16 +195,14 @@ void CheckVisible(const Camera& camera, const PreparedRegion& r, const Rigid3d& 
 CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& frames,
                             const Rigid3d& initial_cam_from_lidar, const SolveOptions& options) {
   const auto start_time = std::chrono::steady_clock::now();
-  std::string formulation = options.formulation;
-  if (formulation == "auto") formulation = camera.IsPerspective() ? "perspective" : "sphere";
-  if (formulation != "perspective" && formulation != "sphere") {
-    throw Error("unknown formulation '" + formulation + "'; use auto, perspective or sphere");
-  }
-  if (formulation == "perspective" && !camera.IsPerspective()) {
+  Formulation formulation = options.formulation;
+  if (formulation == Formulation::kAuto)
+    formulation = camera.IsPerspective() ? Formulation::kPerspective : Formulation::kSphere;
+  if (formulation == Formulation::kPerspective && !camera.IsPerspective()) {
     throw Error("the perspective formulation needs a pinhole camera, not " + camera.ModelName() +
                 "; use --formulation sphere (or auto)");
   }
-  const bool sphere = formulation == "sphere";
+  const bool sphere = formulation == Formulation::kSphere;
 
   // 1. Prepare every region: normalised mask, outline of the mesh.
   std::vector<PreparedRegion> regions;

@@ -17,8 +17,8 @@
 namespace regcal {
 
 struct SolveOptions {
-  // "auto" (perspective for pinhole, sphere for the other models), "perspective" or "sphere".
-  std::string formulation = "auto";
+  // kAuto: perspective for pinhole, sphere for the other models.
+  Formulation formulation = Formulation::kAuto;
   int max_iterations = 500;
   // Samples per pixel and axis when a distorted mask is undistorted.
   int mask_supersample = 2;

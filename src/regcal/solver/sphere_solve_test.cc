@@ -2,13 +2,13 @@
 //
 // The sphere formulation for any central camera (docs/design.md, "Sphere
 // formulation"), against synthetic ground truth: the accuracy we require.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "regcal/core/error.h"
 #include "regcal/solver/calibrate.h"
@@ -38,10 +38,10 @@ Stats RunSeeds(SynthOptions o, int seeds, bool guess = true) {
     o.seed = seed;
     const SynthScene scene = GenerateSynthScene(o);
     const auto frames = FramesFromSynthScene(scene, {});
-    const CalibrationReport r = guess ? Calibrate(scene.camera, frames,
-                                                  scene.initial_cam_from_lidar, solve)
-                                      : CalibrateWithoutGuess(scene.camera, frames, solve);
-    EXPECT_EQ(r.solver.formulation, "sphere");
+    const CalibrationReport r =
+        guess ? Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve)
+              : CalibrateWithoutGuess(scene.camera, frames, solve);
+    EXPECT_EQ(r.solver.formulation, Formulation::kSphere);
     s.rotation.push_back(RotationErrorDeg(r.cam_from_lidar, scene.cam_from_lidar));
     s.translation.push_back(TranslationError(r.cam_from_lidar, scene.cam_from_lidar));
   }
@@ -175,7 +175,8 @@ TEST(SphereSolve, NoInitialGuessAnyRigRotation) {
       } catch (const Error&) {
       }
     }
-    std::cout << camera << " without a guess: " << ok << " / " << seeds << " within 0.1 deg, 2 cm\n";
+    std::cout << camera << " without a guess: " << ok << " / " << seeds
+              << " within 0.1 deg, 2 cm\n";
     // The target: 95%.
     EXPECT_GE(ok, 0.95 * seeds) << camera;
   }
@@ -190,11 +191,13 @@ TEST(SphereSolve, PinholeSceneAgreesWithThePerspectiveFormulation) {
     o.seed = seed;
     const SynthScene scene = GenerateSynthScene(o);
     const auto frames = FramesFromSynthScene(scene, {});
-    solve.formulation = "perspective";
-    const CalibrationReport p = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
-    solve.formulation = "sphere";
-    const CalibrationReport s = Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
-    EXPECT_EQ(s.solver.formulation, "sphere");
+    solve.formulation = Formulation::kPerspective;
+    const CalibrationReport p =
+        Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
+    solve.formulation = Formulation::kSphere;
+    const CalibrationReport s =
+        Calibrate(scene.camera, frames, scene.initial_cam_from_lidar, solve);
+    EXPECT_EQ(s.solver.formulation, Formulation::kSphere);
     EXPECT_LT(RotationErrorDeg(p.cam_from_lidar, s.cam_from_lidar), 0.05) << "seed " << seed;
     EXPECT_LT(TranslationError(p.cam_from_lidar, s.cam_from_lidar), 0.01) << "seed " << seed;
   }

@@ -139,7 +139,7 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
                               : ReadCamFromLidar(command.initial, command.kitti);
 
   std::vector<RecordingFrame> frames(num_frames);
-  std::vector<std::pair<int, std::string>> skipped;  // frame (from 1), file
+  std::vector<std::pair<int, std::string>> skipped;  // frame, file
   for (size_t f = 0; f < num_frames; ++f) {
     RecordingFrame& frame = frames[f];
     frame.cloud_path = command.clouds[f];
@@ -149,21 +149,19 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
     std::vector<std::string> skipped_here;
     ReadMaskFolder(command.masks[f], camera.width, camera.height, &frame.mask_names, &frame.masks,
                    &skipped_here);
-    for (std::string& s : skipped_here) skipped.emplace_back(static_cast<int>(f + 1), std::move(s));
+    for (std::string& s : skipped_here) skipped.emplace_back(static_cast<int>(f), std::move(s));
   }
 
   RecordingCalibration result = CalibrateRecording(camera, frames, initial, command.options);
   CalibrationReport& report = result.report;
-  for (const RecordingPair& p : result.pairs)
-    report.pairs.push_back(
-        {p.frame + 1, p.mask, p.segment, p.match.iou, p.mask_pixels_used, p.lidar_points_used});
-  for (const auto& r : result.rejected_masks)
-    report.rejected.push_back({r.frame + 1, "mask", r.name, r.reason});
-  for (const auto& r : result.rejected_segments)
-    report.rejected.push_back({r.frame + 1, "segment", r.name, r.reason});
-  for (const auto& r : result.rejected_frames)
-    report.rejected.push_back({r.frame + 1, "frame", r.name, r.reason});
-  for (const auto& [frame, s] : skipped) report.rejected.push_back({frame, "mask", s, "empty"});
+  auto not_used = [&](RejectionKind kind) {
+    return std::count_if(report.rejected.begin(), report.rejected.end(),
+                         [&](const RejectionRecord& r) { return r.kind == kind; });
+  };
+  const long masks_not_used = not_used(RejectionKind::kMask);
+  const long segments_not_used = not_used(RejectionKind::kSegment);
+  for (const auto& [frame, s] : skipped)
+    report.rejected.push_back({frame, RejectionKind::kMask, s, "empty"});
   report.delta_initial_percent = result.delta_initial_percent;
   report.delta_final_percent = result.delta_final_percent;
 
@@ -174,18 +172,18 @@ RecordingCalibration RunCalibrateRecording(const RecordingCommand& command, std:
   log << "regcal: " << num_frames << " frame(s), ";
   for (size_t f = 0; f < result.segments_per_frame.size(); ++f)
     log << (f ? "+" : "") << result.segments_per_frame[f];
-  log << " planar segments, " << result.pairs.size() << " pairs, " << result.rounds << " rounds, "
+  log << " planar segments, " << report.pairs.size() << " pairs, " << result.rounds << " rounds, "
       << std::setprecision(0) << report.solver.time_ms << " ms\n";
   log << std::setprecision(2)
       << "  region overlap (delta, paired regions): " << result.delta_initial_percent
       << "% at the start -> " << result.delta_final_percent << "%\n";
-  for (const RecordingPair& p : result.pairs) {
-    log << "  pair: mask " << p.mask << " ~ " << p.segment << " (IoU " << p.match.iou << ", "
+  for (const PairRecord& p : report.pairs) {
+    log << "  pair: mask " << p.mask << " ~ " << p.segment << " (IoU " << p.iou << ", "
         << p.mask_pixels_used << " px, " << p.lidar_points_used << " points)";
     if (num_frames > 1) log << " frame " << p.frame + 1;
     log << "\n";
   }
-  log << "  " << result.rejected_masks.size() << " masks and " << result.rejected_segments.size()
+  log << "  " << masks_not_used << " masks and " << segments_not_used
       << " segments not used (reasons in calibration.json)\n";
   log << "  std dev: rotation " << std::setprecision(3) << report.std_rotation_deg.transpose()
       << " deg, translation " << std::setprecision(3) << report.std_translation_m.transpose()

@@ -10,6 +10,7 @@
 #include "regcal/core/error.h"
 #include "regcal/io/atomic_file.h"
 #include "regcal/io/calibanything_folder.h"
+#include "regcal/io/format_names.h"
 #include "regcal/tools/check_command.h"
 #include "regcal/tools/commands.h"
 #include "regcal/tools/fuse_command.h"
@@ -67,8 +68,9 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--max-tilt", synth.max_tilt_deg, "deg, region normal vs view ray")
       ->capture_default_str();
   synth_cmd->add_option("--nonconvex-fraction", synth.nonconvex_fraction)->capture_default_str();
-  synth_cmd->add_option("--min-radius", synth.min_region_radius_deg,
-                        "deg, smallest angular radius of a region seen from the camera")
+  synth_cmd
+      ->add_option("--min-radius", synth.min_region_radius_deg,
+                   "deg, smallest angular radius of a region seen from the camera")
       ->capture_default_str();
   synth_cmd->add_option("--max-radius", synth.max_region_radius_deg, "deg, largest")
       ->capture_default_str();
@@ -77,23 +79,29 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"mesh", "scan"}))
       ->capture_default_str();
   synth_cmd->add_option("--rings", synth.lidar.rings)->capture_default_str();
-  synth_cmd->add_option("--vfov", vfov, "lowest,highest ring elevation (deg)")->delimiter(',')
+  synth_cmd->add_option("--vfov", vfov, "lowest,highest ring elevation (deg)")
+      ->delimiter(',')
       ->expected(2);
   synth_cmd->add_option("--azimuth-step", synth.lidar.azimuth_step_deg, "deg")
       ->capture_default_str();
   synth_cmd->add_option("--range-noise", synth.lidar.range_noise_m, "m, 1 sigma")
       ->capture_default_str();
-  synth_cmd->add_option("--mask-boundary", synth.mask_noise.boundary_px,
-                        "px; > 0 dilates, < 0 erodes the masks")->capture_default_str();
-  synth_cmd->add_option("--mask-flip-percent", synth.mask_noise.flip_percent,
-                        "flip boundary pixels totalling this % of each region's area")
+  synth_cmd
+      ->add_option("--mask-boundary", synth.mask_noise.boundary_px,
+                   "px; > 0 dilates, < 0 erodes the masks")
+      ->capture_default_str();
+  synth_cmd
+      ->add_option("--mask-flip-percent", synth.mask_noise.flip_percent,
+                   "flip boundary pixels totalling this % of each region's area")
       ->capture_default_str();
   synth_cmd->add_option("--init-angle", synth.initial_angle_deg, "deg")->capture_default_str();
-  synth_cmd->add_option("--off-axis", synth.first_region_min_off_axis_deg,
-                        "deg; the first region lies at least this far off the optical axis")
+  synth_cmd
+      ->add_option("--off-axis", synth.first_region_min_off_axis_deg,
+                   "deg; the first region lies at least this far off the optical axis")
       ->capture_default_str();
-  synth_cmd->add_option("--max-rig-rotation", synth.max_rig_rotation_deg,
-                        "deg, random rig rotation about the nominal mounting")
+  synth_cmd
+      ->add_option("--max-rig-rotation", synth.max_rig_rotation_deg,
+                   "deg, random rig rotation about the nominal mounting")
       ->capture_default_str();
   synth_cmd->add_option("--init-distance", synth.initial_distance_m, "m")->capture_default_str();
   synth_cmd->add_option("-o,--output", synth_out, "output folder")->required();
@@ -132,32 +140,42 @@ int main(int argc, char** argv) {
   cal_cmd->add_option("--masks", recording.masks,
                       "real-recording mode: folder of generic PNG masks (e.g. Segment Anything), "
                       "per frame");
-  cal_cmd->add_option("--initial-error", recording.options.initial_error_deg,
-                      "real-recording mode: how far (deg) the start's rotation may be off")
+  cal_cmd
+      ->add_option("--initial-error", recording.options.initial_error_deg,
+                   "real-recording mode: how far (deg) the start's rotation may be off")
       ->check(kPositive)
       ->capture_default_str();
-  cal_cmd->add_option("--initial-translation-error", recording.options.initial_translation_error_m,
-                      "real-recording mode: how far (m) the start's camera centre may be off "
-                      "(with --initial-error, the standard deviations of the start's prior)")
+  cal_cmd
+      ->add_option("--initial-translation-error", recording.options.initial_translation_error_m,
+                   "real-recording mode: how far (m) the start's camera centre may be off "
+                   "(with --initial-error, the standard deviations of the start's prior)")
       ->check(kPositive)
       ->capture_default_str();
-  cal_cmd->add_option("--min-iou", recording.options.pairing.min_iou,
-                      "real-recording mode: least overlap (IoU) of a mask and a projected "
-                      "segment to pair them")
+  cal_cmd
+      ->add_option("--min-iou", recording.options.pairing.min_iou,
+                   "real-recording mode: least overlap (IoU) of a mask and a projected "
+                   "segment to pair them")
       ->capture_default_str();
-  cal_cmd->add_option("--rounds", recording.options.max_rounds,
-                      "real-recording mode: most rounds of pairing and solving")
+  cal_cmd
+      ->add_option("--rounds", recording.options.max_rounds,
+                   "real-recording mode: most rounds of pairing and solving")
       ->capture_default_str();
   cal_cmd->add_option("-o,--output", calibrate.output_dir, "output folder")->required();
-  cal_cmd->add_option("--initial", initial, "calibration file whose cam_from_lidar starts the solve");
+  cal_cmd->add_option("--initial", initial,
+                      "calibration file whose cam_from_lidar starts the solve");
   cal_cmd->add_flag("--no-initial", calibrate.ignore_scene_initial,
                     "ignore the scene's initial pose and estimate one (centroid alignment)");
-  cal_cmd->add_option("--formulation", calibrate.solve.formulation, "auto | perspective | sphere")
-      ->check(CLI::IsMember({"auto", "perspective", "sphere"}))
+  std::string formulation = FormulationName(calibrate.solve.formulation);
+  cal_cmd->add_option("--formulation", formulation, "auto | perspective | sphere")
+      ->check(CLI::IsMember({FormulationName(Formulation::kAuto),
+                             FormulationName(Formulation::kPerspective),
+                             FormulationName(Formulation::kSphere)}))
       ->capture_default_str();
   cal_cmd->add_option("--max-iterations", calibrate.solve.max_iterations)->capture_default_str();
-  cal_cmd->add_option("--supersample", calibrate.solve.mask_supersample,
-                      "samples per pixel and axis when undistorting masks")->capture_default_str();
+  cal_cmd
+      ->add_option("--supersample", calibrate.solve.mask_supersample,
+                   "samples per pixel and axis when undistorting masks")
+      ->capture_default_str();
   cal_cmd->add_flag("--no-outline-correction", no_outline_correction,
                     "do not extend lidar outlines by half the scan spacing");
   cal_cmd->add_flag("--allow-degenerate", calibrate.solve.allow_degenerate,
@@ -180,19 +198,22 @@ int main(int argc, char** argv) {
       ->required();
   fuse_cmd->add_option("--cloud", fuse.cloud, "lidar cloud (PCD, PLY, KITTI .bin)")->required();
   fuse_cmd->add_option("--image", fuse.image, "the camera's image")->required();
-  fuse_cmd->add_option("--calibration", fuse.calibration,
-                       "calibration.json or any file with cam_from_lidar")
+  fuse_cmd
+      ->add_option("--calibration", fuse.calibration,
+                   "calibration.json or any file with cam_from_lidar")
       ->required();
   fuse_cmd->add_option("-o,--output", fuse.output_dir, "output folder")->required();
   fuse_cmd->add_flag("--pcd", fuse.write_pcd, "also write colored.pcd (binary, PCL rgb field)");
-  fuse_cmd->add_option("--depth-tolerance", fuse.options.depth_tolerance_relative,
-                       "visible when depth <= buffer + max(--depth-tolerance-m, this * buffer)")
+  fuse_cmd
+      ->add_option("--depth-tolerance", fuse.options.depth_tolerance_relative,
+                   "visible when depth <= buffer + max(--depth-tolerance-m, this * buffer)")
       ->capture_default_str();
   fuse_cmd->add_option("--depth-tolerance-m", fuse.options.depth_tolerance_m, "m")
       ->capture_default_str();
-  fuse_cmd->add_option("--boundary-extent", fuse.options.boundary_extent,
-                       "how far (in scan steps) a surface's last return reaches towards the first "
-                       "miss")
+  fuse_cmd
+      ->add_option("--boundary-extent", fuse.options.boundary_extent,
+                   "how far (in scan steps) a surface's last return reaches towards the first "
+                   "miss")
       ->capture_default_str();
   add_kitti_options(fuse_cmd);
 
@@ -256,6 +277,7 @@ int main(int argc, char** argv) {
       }
       RunSynth(synth, synth_out, std::cout);
     } else if (cal_cmd->parsed()) {
+      calibrate.solve.formulation = ParseFormulation(formulation);
       const bool recording_mode = !recording.camera.empty() || !recording.clouds.empty() ||
                                   !recording.images.empty() || !recording.masks.empty();
       if (recording_mode == !calibrate.scene.empty()) {
