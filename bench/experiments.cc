@@ -72,9 +72,6 @@ double g_oracle_max_delta_percent = 100.0;
 // oracle): the start prior centred at `prior`, degenerate sets allowed.
 SolveOptions PairSolveOptions(const RecordingOptions& options, const Rigid3d& prior) {
   SolveOptions solve = options.solve;
-  solve.robust_relative_error = options.robust_relative_error;
-  solve.model_relative_error = options.model_relative_error;
-  solve.edge_on_deg = options.edge_on_deg;
   solve.compute_delta = true;
   solve.allow_degenerate = true;
   solve.prior_cam_from_lidar = prior;
@@ -1017,8 +1014,8 @@ int main(int argc, char** argv) {
   rec->add_option("--initial-error", rec_options.initial_error_deg);
   rec->add_option("--max-translation", rec_options.max_translation_from_start_m);
   rec->add_option("--initial-translation-error", rec_options.initial_translation_error_m);
-  rec->add_option("--model-error", rec_options.model_relative_error);
-  rec->add_option("--robust-error", rec_options.robust_relative_error);
+  rec->add_option("--model-error", rec_options.solve.model_relative_error);
+  rec->add_option("--robust-error", rec_options.solve.robust_relative_error);
   rec->add_option("--rounds", rec_options.max_rounds);
   rec->add_option("--segment-to-mask", rec_options.segment_to_mask_tolerance_px, "px, 0: off");
   rec->add_option("--max-pair-delta", rec_options.max_pair_delta_percent, "percent, 0: off");

@@ -665,10 +665,7 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
 
   // 2. Rounds of pairing, clipping and solving.
   SolveOptions solve = options.solve;
-  solve.robust_relative_error = options.robust_relative_error;
-  solve.model_relative_error = std::max(solve.model_relative_error, options.model_relative_error);
   solve.compute_delta = false;
-  solve.edge_on_deg = std::max(solve.edge_on_deg, options.edge_on_deg);
   if (options.use_start_prior) {
     solve.prior_cam_from_lidar = initial_cam_from_lidar;
     solve.prior_rotation_deg = options.initial_error_deg;

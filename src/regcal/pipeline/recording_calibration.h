@@ -33,6 +33,19 @@ struct RecordingFrame {
   std::vector<cv::Mat1b> masks;
 };
 
+// The solve settings of the recording mode: SolveOptions' own, except the
+// edge-on limit raised to 88 deg (roads are seen nearly edge-on, and their
+// large image area still carries the pose), a Cauchy loss of scale 0.05 on
+// each region's relative moment error, and the relative error 0.02 every
+// pair has beyond its sampling (SolveOptions::model_relative_error).
+inline SolveOptions RecordingSolveDefaults() {
+  SolveOptions solve;
+  solve.edge_on_deg = 88.0;
+  solve.robust_relative_error = 0.05;
+  solve.model_relative_error = 0.02;
+  return solve;
+}
+
 struct RecordingOptions {
   SegmentationOptions segmentation;
   // Surfaces of any shape over the scan grid (region/scan_segments.h) are
@@ -41,10 +54,10 @@ struct RecordingOptions {
   SurfaceSegmentationOptions surfaces;
   MeshingOptions meshing;
   PairingOptions pairing;
-  // edge_on_deg is raised to `edge_on_deg` below: roads are seen nearly
-  // edge-on, and their large image area still carries the pose.
-  SolveOptions solve;
-  double edge_on_deg = 88.0;
+  // The one source of the solve's settings (compute_delta is the rounds'
+  // own); the start's prior comes from initial_error_deg and
+  // initial_translation_error_m below.
+  SolveOptions solve = RecordingSolveDefaults();
   // How far (degrees) the start may be off: the first pairing searches masks
   // this far (as an image shift) from each projected segment; later rounds
   // search half as far each time, down to pairing.search_radius_px.
@@ -76,10 +89,6 @@ struct RecordingOptions {
   // and the pairs stay the same.
   double converged_rotation_deg = 0.02;
   double converged_translation_m = 0.005;
-  // Cauchy scale of the per-region loss (relative moment error), and the
-  // relative error every pair has beyond its sampling (SolveOptions).
-  double robust_relative_error = 0.05;
-  double model_relative_error = 0.02;
   // Clip the masks where the lidar could not look (LimitCoverageToRegionRings)
   // from the first round on, not from the third.
   bool clip_lidar_limits_from_start = true;

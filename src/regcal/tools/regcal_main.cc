@@ -298,7 +298,12 @@ int main(int argc, char** argv) {
                                  &recording);
         }
         recording.output_dir = calibrate.output_dir;
-        recording.options.solve = calibrate.solve;
+        // The command line's solve settings; the rest are the recording mode's.
+        SolveOptions& solve = recording.options.solve;
+        solve.formulation = calibrate.solve.formulation;
+        solve.max_iterations = calibrate.solve.max_iterations;
+        solve.mask_supersample = calibrate.solve.mask_supersample;
+        solve.allow_degenerate = calibrate.solve.allow_degenerate;
         recording.options.meshing = calibrate.meshing;
         RunCalibrateRecording(recording, std::cout);
       } else {
