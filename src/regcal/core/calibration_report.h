@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,28 @@ struct RejectionRecord {
   std::string reason;
 };
 
+// A principal axis of the rotation or the translation block of the
+// covariance (camera frame; its largest component positive).
+struct PrincipalAxis {
+  Eigen::Vector3d axis_in_camera = Eigen::Vector3d::UnitX();
+  double std_dev = 0.0;  // degrees (rotation) or metres (translation); 0 if not finite
+};
+
+// The covariance's principal axes (largest first) and the weak directions,
+// those whose 1-sigma exceeds the thresholds (docs/design.md, "File formats",
+// calibration.json's "uncertainty"); solver/uncertainty.h computes it.
+struct UncertaintyReport {
+  double weak_rotation_deg = 0.2;
+  double weak_translation_m = 0.05;
+  std::array<PrincipalAxis, 3> rotation_principal{};
+  std::array<PrincipalAxis, 3> translation_principal{};
+  struct WeakDirection {
+    bool rotation = true;  // false: translation
+    PrincipalAxis axis;
+  };
+  std::vector<WeakDirection> weak_directions;  // rotation's first, each largest first
+};
+
 struct CalibrationReport {
   Rigid3d cam_from_lidar;
   Rigid3d initial_cam_from_lidar;
@@ -68,6 +91,7 @@ struct CalibrationReport {
   Eigen::Vector3d std_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d std_translation_m = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  UncertaintyReport uncertainty;  // of `covariance`
   SolverReport solver;
   std::vector<RegionReport> regions;
   std::vector<std::string> warnings;

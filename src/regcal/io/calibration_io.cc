@@ -132,42 +132,29 @@ Eigen::Matrix4d ReadMatrix4(const Json& doc, const std::string& key, const std::
   return m;
 }
 
-// The principal directions of the rotation and translation blocks of the
-// covariance (eigenvectors, camera axes) with their 1-sigma, largest first;
-// a direction is weak when its sigma exceeds kWeakRotationDeg /
-// kWeakTranslationM: the regions hardly constrain the pose along it.
-constexpr double kWeakRotationDeg = 0.2;
-constexpr double kWeakTranslationM = 0.05;
-
-OrderedJson UncertaintyJson(const Eigen::Matrix<double, 6, 6>& covariance) {
+// calibration.json's "uncertainty": the solve's analysis of its covariance
+// (solver/uncertainty.h).
+OrderedJson UncertaintyJson(const UncertaintyReport& u) {
   OrderedJson doc;
-  doc["weak_if_std_dev_above"] = {{"rotation_deg", kWeakRotationDeg},
-                                  {"translation_m", kWeakTranslationM}};
-  OrderedJson weak = OrderedJson::array();
-  for (int block = 0; block < 2; ++block) {
-    const Eigen::Matrix3d c = covariance.block<3, 3>(3 * block, 3 * block);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(c);
+  doc["weak_if_std_dev_above"] = {{"rotation_deg", u.weak_rotation_deg},
+                                  {"translation_m", u.weak_translation_m}};
+  auto entry = [](const PrincipalAxis& a, bool rotation) {
+    OrderedJson e;
+    e["axis_in_camera"] = VectorToJson(a.axis_in_camera);
+    e[rotation ? "std_dev_deg" : "std_dev_m"] = a.std_dev;
+    return e;
+  };
+  for (const bool rotation : {true, false}) {
     OrderedJson axes = OrderedJson::array();
-    for (int i = 2; i >= 0; --i) {
-      const double variance = std::max(0.0, eig.eigenvalues()[i]);
-      double sigma = std::sqrt(variance);
-      if (block == 0) sigma *= 180.0 / kPi;
-      Eigen::Vector3d axis = eig.eigenvectors().col(i);
-      int largest = 0;
-      axis.cwiseAbs().maxCoeff(&largest);
-      if (axis[largest] < 0) axis = -axis;
-      OrderedJson entry;
-      entry["axis_in_camera"] = VectorToJson(axis);
-      entry[block == 0 ? "std_dev_deg" : "std_dev_m"] = std::isfinite(sigma) ? sigma : 0.0;
-      axes.push_back(entry);
-      const bool is_weak = block == 0 ? sigma > kWeakRotationDeg : sigma > kWeakTranslationM;
-      if (is_weak) {
-        OrderedJson w = entry;
-        w["kind"] = block == 0 ? "rotation" : "translation";
-        weak.push_back(w);
-      }
-    }
-    doc[block == 0 ? "rotation_principal" : "translation_principal"] = axes;
+    for (const PrincipalAxis& a : rotation ? u.rotation_principal : u.translation_principal)
+      axes.push_back(entry(a, rotation));
+    doc[rotation ? "rotation_principal" : "translation_principal"] = axes;
+  }
+  OrderedJson weak = OrderedJson::array();
+  for (const UncertaintyReport::WeakDirection& w : u.weak_directions) {
+    OrderedJson e = entry(w.axis, w.rotation);
+    e["kind"] = w.rotation ? "rotation" : "translation";
+    weak.push_back(e);
   }
   doc["weak_directions"] = weak;
   return doc;
@@ -207,7 +194,7 @@ std::string CalibrationToJson(const CalibrationReport& report) {
   doc["initial_cam_from_lidar"] = MatrixToJson(report.initial_cam_from_lidar.ToMatrix4());
   // Order: rotation about the camera x y z axes (radians), then translation (metres).
   doc["covariance"] = MatrixToJson(report.covariance);
-  doc["uncertainty"] = UncertaintyJson(report.covariance);
+  doc["uncertainty"] = UncertaintyJson(report.uncertainty);
   doc["warnings"] = report.warnings;
   if (!report.pairs.empty() || !report.rejected.empty()) {
     OrderedJson pairs = OrderedJson::array();

@@ -21,6 +21,7 @@
 #include "regcal/region/region_pair.h"
 #include "regcal/region/scan_segments.h"
 #include "regcal/solver/shift_consensus.h"
+#include "regcal/solver/uncertainty.h"
 
 namespace regcal {
 namespace {
@@ -1075,6 +1076,7 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
         report.std_rotation_deg[i] = RadToDeg(std::sqrt(std::max(0.0, report.covariance(i, i))));
         report.std_translation_m[i] = std::sqrt(std::max(0.0, report.covariance(3 + i, 3 + i)));
       }
+      report.uncertainty = AnalyseUncertainty(report.covariance);
     }
   }
   // The report is the chosen round's (its covariance is at `pose`);

@@ -23,6 +23,7 @@
 #include "regcal/solver/perspective_cost.h"
 #include "regcal/solver/pose_prior_cost.h"
 #include "regcal/solver/sphere_cost.h"
+#include "regcal/solver/uncertainty.h"
 
 namespace regcal {
 namespace {
@@ -595,6 +596,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
     report.std_rotation_deg[i] = RadToDeg(std::sqrt(std::max(0.0, report.covariance(i, i))));
     report.std_translation_m[i] = std::sqrt(std::max(0.0, report.covariance(3 + i, 3 + i)));
   }
+  report.uncertainty = AnalyseUncertainty(report.covariance);
 
   // 6. Per-region report: residuals and overlap before and after.
   size_t row = 0;
