@@ -34,6 +34,7 @@
 #include "regcal/io/calibration_io.h"
 #include "regcal/io/camera_io.h"
 #include "regcal/io/cloud_io.h"
+#include "regcal/io/format_names.h"
 #include "regcal/moments/sphere_moments.h"
 #include "regcal/pipeline/recording_calibration.h"
 #include "regcal/region/cloud_segments.h"
@@ -86,7 +87,7 @@ Outcome RunOne(const SynthOptions& synth, const MeshingOptions& meshing) {
   const auto frames = FramesFromSynthScene(scene, meshing);
   SolveOptions solve;
   solve.whiten_perspective = g_whiten_perspective;
-  solve.formulation = g_formulation;
+  solve.formulation = ParseFormulation(g_formulation);
   solve.compute_delta = false;
   try {
     const CalibrationReport r =
@@ -119,7 +120,7 @@ SeedDetail DetailOne(const SynthOptions& synth, const MeshingOptions& meshing, b
   const auto frames = FramesFromSynthScene(scene, meshing);
   SolveOptions solve;
   solve.whiten_perspective = g_whiten_perspective;
-  solve.formulation = g_formulation;
+  solve.formulation = ParseFormulation(g_formulation);
   solve.compute_delta = false;
   std::printf("seed %3d:", static_cast<int>(synth.seed));
   try {

@@ -401,7 +401,7 @@ FrameCheck CheckFrameCalibration(const Camera& camera, const CheckFrame& frame,
     const MeshingOptions meshing = WithSensorElevationLimits(
         MeshingOptions(), EstimateScanPattern(frame.cloud.xyz, frame.cloud.ring));
     for (size_t k = 0; k < planes.size(); ++k) {
-      if (planes[k].kind != "plane") continue;
+      if (planes[k].kind != SegmentKind::kPlane) continue;
       std::vector<Eigen::Vector3d> points;
       std::vector<int> rings;
       for (int i : planes[k].indices) {
