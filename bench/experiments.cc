@@ -34,6 +34,7 @@
 #include "regcal/io/calibration_io.h"
 #include "regcal/io/camera_io.h"
 #include "regcal/io/cloud_io.h"
+#include "regcal/io/format_names.h"
 #include "regcal/moments/sphere_moments.h"
 #include "regcal/pipeline/recording_calibration.h"
 #include "regcal/region/cloud_segments.h"
@@ -72,9 +73,6 @@ double g_oracle_max_delta_percent = 100.0;
 // oracle): the start prior centred at `prior`, degenerate sets allowed.
 SolveOptions PairSolveOptions(const RecordingOptions& options, const Rigid3d& prior) {
   SolveOptions solve = options.solve;
-  solve.robust_relative_error = options.robust_relative_error;
-  solve.model_relative_error = options.model_relative_error;
-  solve.edge_on_deg = options.edge_on_deg;
   solve.compute_delta = true;
   solve.allow_degenerate = true;
   solve.prior_cam_from_lidar = prior;
@@ -89,7 +87,7 @@ Outcome RunOne(const SynthOptions& synth, const MeshingOptions& meshing) {
   const auto frames = FramesFromSynthScene(scene, meshing);
   SolveOptions solve;
   solve.whiten_perspective = g_whiten_perspective;
-  solve.formulation = g_formulation;
+  solve.formulation = ParseFormulation(g_formulation);
   solve.compute_delta = false;
   try {
     const CalibrationReport r =
@@ -122,7 +120,7 @@ SeedDetail DetailOne(const SynthOptions& synth, const MeshingOptions& meshing, b
   const auto frames = FramesFromSynthScene(scene, meshing);
   SolveOptions solve;
   solve.whiten_perspective = g_whiten_perspective;
-  solve.formulation = g_formulation;
+  solve.formulation = ParseFormulation(g_formulation);
   solve.compute_delta = false;
   std::printf("seed %3d:", static_cast<int>(synth.seed));
   try {
@@ -331,7 +329,8 @@ void RecordingProfile(const std::string& folder, const RecordingOptions& base) {
         const RecordingCalibration r = CalibrateRecording(data.camera, data.frames, start, options);
         std::printf("| %s | %+.1f | %.2f | %.5f | %.3f | %zu |\n", axes[axis], d,
                     r.delta_final_percent, r.report.solver.final_cost,
-                    RotationErrorDeg(r.report.cam_from_lidar, data.reference), r.pairs.size());
+                    RotationErrorDeg(r.report.cam_from_lidar, data.reference),
+                    r.report.pairs.size());
       } catch (const Error& e) {
         std::printf("| %s | %+.1f | refused: %s | | | |\n", axes[axis], d,
                     std::string(e.what()).substr(0, 60).c_str());
@@ -419,7 +418,7 @@ void RecordingExperiment(const std::vector<std::string>& folders, int draws, dou
     try {
       const RecordingCalibration r = CalibrateRecording(camera, frames, starts[s], options);
       answer = r.report.cam_from_lidar;
-      pairs = static_cast<int>(r.pairs.size());
+      pairs = static_cast<int>(r.report.pairs.size());
       rounds = r.rounds;
       char sigma[96];
       std::snprintf(sigma, sizeof(sigma), "sigma %.2f deg %.3f m; ",
@@ -441,7 +440,7 @@ void RecordingExperiment(const std::vector<std::string>& folders, int draws, dou
                      r.stage_ms.segments, r.stage_ms.pairing, r.stage_ms.solving,
                      r.report.solver.time_ms);
       if (per_draw) {
-        for (const auto& p : r.pairs)
+        for (const auto& p : r.report.pairs)
           std::fprintf(stderr, "  %s~%s", p.mask.c_str(), p.segment.c_str());
         std::fprintf(stderr, "\n");
         for (const auto& w : r.report.warnings) std::fprintf(stderr, "    %s\n", w.c_str());
@@ -567,7 +566,7 @@ void DrivingExperiment(const DrivingSceneOptions& base, int seeds, int first_see
       const RecordingCalibration r =
           CalibrateRecording(scene.camera, {frame}, scene.initial_cam_from_lidar, options);
       answer = r.report.cam_from_lidar;
-      pairs = static_cast<int>(r.pairs.size());
+      pairs = static_cast<int>(r.report.pairs.size());
       note = "voted " +
              std::to_string(RotationErrorDeg(r.voted_cam_from_lidar, scene.cam_from_lidar))
                  .substr(0, 4) +
@@ -594,7 +593,7 @@ void DrivingExperiment(const DrivingSceneOptions& base, int seeds, int first_see
         size_t k = 0;
         for (const Frame& f : r.frames)
           for (const RegionPair& pair : f.regions) {
-            const RecordingPair& rp = r.pairs[k++];
+            const PairRecord& rp = r.report.pairs[k++];
             int mask_index = -1;
             for (size_t m = 0; m < scene.mask_names.size(); ++m)
               if (scene.mask_names[m] == rp.mask || scene.mask_names[m] == rp.mask + ".png")
@@ -680,7 +679,8 @@ void DrivingOracle(const DrivingSceneOptions& base, int seeds, int first_seed,
       const std::vector<CloudSegment> segments = SegmentPlanes(scene.cloud);
       const CloudSegment* ground = nullptr;
       for (const CloudSegment& seg : segments)
-        if (seg.kind == "plane" && (!ground || seg.indices.size() > ground->indices.size()))
+        if (seg.kind == SegmentKind::kPlane &&
+            (!ground || seg.indices.size() > ground->indices.size()))
           ground = &seg;
       const std::vector<SurfaceSegment> surfaces = SegmentSurfaces(
           scene.cloud.xyz, grid,
@@ -1016,8 +1016,8 @@ int main(int argc, char** argv) {
   rec->add_option("--initial-error", rec_options.initial_error_deg);
   rec->add_option("--max-translation", rec_options.max_translation_from_start_m);
   rec->add_option("--initial-translation-error", rec_options.initial_translation_error_m);
-  rec->add_option("--model-error", rec_options.model_relative_error);
-  rec->add_option("--robust-error", rec_options.robust_relative_error);
+  rec->add_option("--model-error", rec_options.solve.model_relative_error);
+  rec->add_option("--robust-error", rec_options.solve.robust_relative_error);
   rec->add_option("--rounds", rec_options.max_rounds);
   rec->add_option("--segment-to-mask", rec_options.segment_to_mask_tolerance_px, "px, 0: off");
   rec->add_option("--max-pair-delta", rec_options.max_pair_delta_percent, "percent, 0: off");

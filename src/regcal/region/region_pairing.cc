@@ -174,9 +174,10 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
     }
     mask_pixels[m] = masks[m].pixels();
     if (mask_pixels[m] < options.min_mask_pixels) {
-      prepared.rejected.push_back(
-          {static_cast<int>(m), "too small (" + std::to_string(mask_pixels[m]) + " pixels, below " +
-                                    std::to_string(options.min_mask_pixels) + ")"});
+      prepared.rejected.push_back({0, RejectionKind::kMask, prepared.names[m],
+                                   "too small (" + std::to_string(mask_pixels[m]) +
+                                       " pixels, below " + std::to_string(options.min_mask_pixels) +
+                                       ")"});
       continue;
     }
     // Thickness 2 A / P: a line, a pole or a curb is all boundary, and
@@ -195,12 +196,12 @@ PairingMasks PreparePairingMasks(const Camera& camera, const std::vector<std::st
       const double thickness = perimeter > 0 ? 2.0 * mask_pixels[m] / perimeter : 0.0;
       mask_thickness[m] = thickness;
       if (thickness < options.min_thickness_px) {
-        prepared.rejected.push_back(
-            {static_cast<int>(m), "too thin (" + Fixed(thickness, 1) +
-                                      " px across on average, "
-                                      "below " +
-                                      Fixed(options.min_thickness_px, 0) +
-                                      "): its outline would decide everything"});
+        prepared.rejected.push_back({0, RejectionKind::kMask, prepared.names[m],
+                                     "too thin (" + Fixed(thickness, 1) +
+                                         " px across on average, "
+                                         "below " +
+                                         Fixed(options.min_thickness_px, 0) +
+                                         "): its outline would decide everything"});
         continue;
       }
     }
@@ -270,29 +271,30 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     seen_fraction[k] =
         seg.points.empty() ? 0.0 : static_cast<double>(seen.size()) / seg.points.size();
     if (static_cast<int>(seen.size()) < options.min_segment_points) {
-      result.rejected_segments.push_back(
-          {static_cast<int>(k), std::to_string(seen.size()) +
-                                    " of its points project into the "
-                                    "image (fewer than " +
-                                    std::to_string(options.min_segment_points) + ")"});
+      result.rejected_segments.push_back({0, RejectionKind::kSegment, segments[k].name,
+                                          std::to_string(seen.size()) +
+                                              " of its points project into the "
+                                              "image (fewer than " +
+                                              std::to_string(options.min_segment_points) + ")"});
       continue;
     }
     if (seen_fraction[k] < options.min_segment_seen) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k),
+          {0, RejectionKind::kSegment, segments[k].name,
            "only " + Percent(seen_fraction[k]) + " of its points are in the image"});
       continue;
     }
     const double angle = seg.planar ? ViewingAngleDeg(seg, seen, cam_from_lidar) : 0.0;
     if (angle > options.max_viewing_angle_deg) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k),
+          {0, RejectionKind::kSegment, segments[k].name,
            "seen nearly edge-on (" + Fixed(angle, 0) + " deg from its normal)"});
       continue;
     }
     footprint[k] = ToPixelSet(ProjectedFootprint(camera, cam_from_lidar, seg, s));
     if (footprint[k].pixels.empty()) {
-      result.rejected_segments.push_back({static_cast<int>(k), "its mesh projects to no pixel"});
+      result.rejected_segments.push_back(
+          {0, RejectionKind::kSegment, segments[k].name, "its mesh projects to no pixel"});
       continue;
     }
     // What the lidar covered of the part of the surface inside the image.
@@ -440,9 +442,9 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
     if (best < 0 || best_iou < options.min_iou) continue;
     if (second > options.max_ambiguity * best_iou) {
       result.rejected_segments.push_back(
-          {static_cast<int>(k), "ambiguous: it matches mask '" + mask_names[best] + "' (IoU " +
-                                    Fixed(best_iou) + ") and another almost as well (IoU " +
-                                    Fixed(second) + ")"});
+          {0, RejectionKind::kSegment, segments[k].name,
+           "ambiguous: it matches mask '" + mask_names[best] + "' (IoU " + Fixed(best_iou) +
+               ") and another almost as well (IoU " + Fixed(second) + ")"});
       continue;
     }
     chosen_by[best].push_back(static_cast<int>(k));
@@ -470,7 +472,8 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
       cv::bitwise_and(part, explained(mask_box[m]), both);
       if (count <= 0 || cv::countNonZero(both) > 0.2 * count) {
         result.rejected_segments.push_back(
-            {k, "mask '" + mask_names[m] + "' is already paired there with a better segment"});
+            {0, RejectionKind::kSegment, segments[k].name,
+             "mask '" + mask_names[m] + "' is already paired there with a better segment"});
         continue;
       }
       cv::Mat1b explained_box = explained(mask_box[m]);
@@ -522,7 +525,8 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
   for (size_t m = 0; m < num_masks; ++m) {
     if (!mask_usable[m] || mask_paired[m]) continue;
     if (candidates[m].empty()) {
-      result.rejected_masks.push_back({static_cast<int>(m), "no lidar segment projects near it"});
+      result.rejected_masks.push_back(
+          {0, RejectionKind::kMask, mask_names[m], "no lidar segment projects near it"});
       continue;
     }
     const RegionMatch& best = *std::max_element(candidates[m].begin(), candidates[m].end(),
@@ -537,33 +541,34 @@ PairingResult PairSegmentsWithMasks(const Camera& camera, const PixelRays& rays,
                                                   });
       if (options.min_mask_covered > 0.0 && most.mask_covered < options.min_mask_covered) {
         result.rejected_masks.push_back(
-            {static_cast<int>(m),
+            {0, RejectionKind::kMask, mask_names[m],
              "mostly outside what the lidar saw of any nearby segment (at "
              "best " +
                  Percent(most.mask_covered) + " covered, by " + segment_name(most.segment) + ")"});
       } else {
-        result.rejected_masks.push_back({static_cast<int>(m),
+        result.rejected_masks.push_back({0, RejectionKind::kMask, mask_names[m],
                                          "no nearby segment overlaps it, even shifted within the "
                                          "search radius (the nearest: " +
                                              segment_name(most.segment) +
                                              "): the lidar did not see this surface as a plane"});
       }
     } else if (best_iou < options.min_iou) {
-      result.rejected_masks.push_back(
-          {static_cast<int>(m), "no segment matches it well (best " + segment_name(best.segment) +
-                                    ", IoU " + Fixed(best_iou) + " < " + Fixed(options.min_iou) +
-                                    "): not planar, or it covers several surfaces"});
+      result.rejected_masks.push_back({0, RejectionKind::kMask, mask_names[m],
+                                       "no segment matches it well (best " +
+                                           segment_name(best.segment) + ", IoU " + Fixed(best_iou) +
+                                           " < " + Fixed(options.min_iou) +
+                                           "): not planar, or it covers several surfaces"});
     } else if (choice_of_segment[best.segment] >= 0) {
       result.rejected_masks.push_back(
-          {static_cast<int>(m), "its best segment " + segment_name(best.segment) +
-                                    " matches mask '" +
-                                    mask_names[choice_of_segment[best.segment]] + "' better"});
+          {0, RejectionKind::kMask, mask_names[m],
+           "its best segment " + segment_name(best.segment) + " matches mask '" +
+               mask_names[choice_of_segment[best.segment]] + "' better"});
     } else {
-      result.rejected_masks.push_back({static_cast<int>(m), "ambiguous: its best segment " +
-                                                                segment_name(best.segment) +
-                                                                " (IoU " + Fixed(best_iou) +
-                                                                ") matches another mask almost "
-                                                                "as well"});
+      result.rejected_masks.push_back({0, RejectionKind::kMask, mask_names[m],
+                                       "ambiguous: its best segment " + segment_name(best.segment) +
+                                           " (IoU " + Fixed(best_iou) +
+                                           ") matches another mask almost "
+                                           "as well"});
     }
   }
   return result;

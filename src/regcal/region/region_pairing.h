@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "regcal/camera/camera.h"
+#include "regcal/core/calibration_report.h"
 #include "regcal/core/rigid3.h"
 #include "regcal/region/common_visibility.h"
 #include "regcal/region/compact_mask.h"
@@ -70,19 +71,15 @@ struct RegionMatch {
   std::vector<int> extra_masks;
 };
 
-struct PairingRejection {
-  int index = -1;
-  std::string reason;
-};
-
 struct PairingResult {
   std::vector<RegionMatch> pairs;
   // Every (mask, segment) scored with the segment moved toward the mask by
   // their centroids' difference (within the search radius), before any
   // consensus: the evidence a pose correction can be voted from.
   std::vector<RegionMatch> candidates;
-  std::vector<PairingRejection> rejected_masks;
-  std::vector<PairingRejection> rejected_segments;
+  // Named by the mask's or segment's name, frame 0 (the caller's to set).
+  std::vector<RejectionRecord> rejected_masks;
+  std::vector<RejectionRecord> rejected_segments;
 };
 
 // The masks of one frame as the pairing scores them (on its grid, with their
@@ -98,7 +95,7 @@ struct PairingMasks {
   std::vector<long long> pixels;  // full resolution
   std::vector<cv::Rect> box;      // on the grid
   std::vector<double> thickness;  // 2 area / perimeter, full-resolution pixels
-  std::vector<PairingRejection> rejected;
+  std::vector<RejectionRecord> rejected;
   // Mask m on the whole grid (grid_size), 0/255.
   cv::Mat1b OnGrid(size_t m) const {
     cv::Mat1b out = cv::Mat1b::zeros(grid_size);

@@ -23,6 +23,7 @@
 #include "regcal/solver/perspective_cost.h"
 #include "regcal/solver/pose_prior_cost.h"
 #include "regcal/solver/sphere_cost.h"
+#include "regcal/solver/uncertainty.h"
 
 namespace regcal {
 namespace {
@@ -195,16 +196,14 @@ void CheckVisible(const Camera& camera, const PreparedRegion& r, const Rigid3d& 
 CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& frames,
                             const Rigid3d& initial_cam_from_lidar, const SolveOptions& options) {
   const auto start_time = std::chrono::steady_clock::now();
-  std::string formulation = options.formulation;
-  if (formulation == "auto") formulation = camera.IsPerspective() ? "perspective" : "sphere";
-  if (formulation != "perspective" && formulation != "sphere") {
-    throw Error("unknown formulation '" + formulation + "'; use auto, perspective or sphere");
-  }
-  if (formulation == "perspective" && !camera.IsPerspective()) {
+  Formulation formulation = options.formulation;
+  if (formulation == Formulation::kAuto)
+    formulation = camera.IsPerspective() ? Formulation::kPerspective : Formulation::kSphere;
+  if (formulation == Formulation::kPerspective && !camera.IsPerspective()) {
     throw Error("the perspective formulation needs a pinhole camera, not " + camera.ModelName() +
                 "; use --formulation sphere (or auto)");
   }
-  const bool sphere = formulation == "sphere";
+  const bool sphere = formulation == Formulation::kSphere;
 
   // 1. Prepare every region: normalised mask, outline of the mesh.
   std::vector<PreparedRegion> regions;
@@ -597,6 +596,7 @@ CalibrationReport Calibrate(const Camera& camera, const std::vector<Frame>& fram
     report.std_rotation_deg[i] = RadToDeg(std::sqrt(std::max(0.0, report.covariance(i, i))));
     report.std_translation_m[i] = std::sqrt(std::max(0.0, report.covariance(3 + i, 3 + i)));
   }
+  report.uncertainty = AnalyseUncertainty(report.covariance);
 
   // 6. Per-region report: residuals and overlap before and after.
   size_t row = 0;
