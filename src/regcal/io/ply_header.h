@@ -69,8 +69,12 @@ void CheckPlyBodySize(const PlyHeader& header, const std::string& path);
 // aborts, on records it did not expect; found by fuzz_ply_cloud).
 class PlyBodyReader {
  public:
-  // `bytes` is the whole file; reading starts at header.body_offset.
+  // `bytes` is the whole file; reading starts at header.body_offset. The
+  // reader keeps references to `bytes` and `path`, which must outlive it
+  // (temporaries are refused at compile time).
   PlyBodyReader(const std::string& bytes, const PlyHeader& header, const std::string& path);
+  PlyBodyReader(std::string&& bytes, const PlyHeader& header, const std::string& path) = delete;
+  PlyBodyReader(const std::string& bytes, const PlyHeader& header, std::string&& path) = delete;
 
   // Names the element and record in messages.
   void SetContext(const std::string& element, uint64_t record);

@@ -215,7 +215,8 @@ TEST_F(SyntheticScene, RingCloudGivesGroundWallsAndBoxFaces) {
   for (const CloudSegment& s : segments) {
     int clutter = 0;
     for (int i : s.indices) clutter += truth[i] == kBush || truth[i] == kPole;
-    EXPECT_LT(clutter, 0.02 * s.indices.size() + 3) << SegmentKindName(s.kind) << " of " << s.indices.size();
+    EXPECT_LT(clutter, 0.02 * s.indices.size() + 3)
+        << SegmentKindName(s.kind) << " of " << s.indices.size();
   }
 }
 
