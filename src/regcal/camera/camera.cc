@@ -577,4 +577,13 @@ void Camera::Validate(const std::string& source) const {
   }
 }
 
+double PixelsPerDegreeNearAxis(const Camera& camera) {
+  const double step = kPi / 180.0;
+  Eigen::Vector2d a, b;
+  if (!camera.Project(Eigen::Vector3d(0, 0, 1), &a) ||
+      !camera.Project(Eigen::Vector3d(std::sin(step), 0, std::cos(step)), &b))
+    return 0.0;
+  return (b - a).norm();
+}
+
 }  // namespace regcal

@@ -423,6 +423,11 @@ bool Camera::CallImgFromCam(const T* p_in_cam, T* uv) const {
   }
 }
 
+// |pi(R_y(1 deg) e_z) - pi(e_z)|: the image shift (pixels) of a rotation by
+// one degree about the camera's y axis, at the optical axis; 0 when either
+// ray does not project.
+double PixelsPerDegreeNearAxis(const Camera& camera);
+
 template <typename T>
 bool Camera::ImgFromCam(const T* p_in_cam, T* uv) const {
   switch (model_id) {

@@ -312,12 +312,7 @@ FusionScore ScoreScenes(const std::string& name, const std::string& camera, int 
     const SynthScene scene = GenerateSynthScene(OcclusionScene(camera, seed, rings));
     const FusedCloud fused = FuseCloud(scene.camera, scene.cam_from_lidar, scene.cloud.xyz,
                                        scene.cloud.ring, scene.image, FuseOptions());
-    const FusionScore s = ScoreFusion(scene, fused);
-    total.visible += s.visible;
-    total.visible_right += s.visible_right;
-    total.visible_flagged += s.visible_flagged;
-    total.occluded += s.occluded;
-    total.occluded_coloured += s.occluded_coloured;
+    total += ScoreFusion(scene, fused);
     ++scenes;
   }
   SetWarningsEnabled(true);
@@ -388,12 +383,7 @@ FusionScore ScoreDistantLidarScenes(const std::string& name, int rings, double m
     const SynthScene scene = GenerateSynthScene(o);
     const FusedCloud fused = FuseCloud(scene.camera, scene.cam_from_lidar, scene.cloud.xyz,
                                        scene.cloud.ring, scene.image, FuseOptions());
-    const FusionScore s = ScoreFusion(scene, fused);
-    total.visible += s.visible;
-    total.visible_right += s.visible_right;
-    total.visible_flagged += s.visible_flagged;
-    total.occluded += s.occluded;
-    total.occluded_coloured += s.occluded_coloured;
+    total += ScoreFusion(scene, fused);
   }
   SetWarningsEnabled(true);
   std::printf(

@@ -1,7 +1,7 @@
 // Copyright 2026 The regcal Authors. SPDX-License-Identifier: Apache-2.0
 //
-// Helpers shared by the fusion/ tests (not part of the library): the scoring of a fused synthetic scene against the exact
-// geometry.
+// Helpers shared by the fusion/ tests (not part of the library): the scoring of a fused synthetic
+// scene against the exact geometry.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -41,6 +41,16 @@ struct FusionScore {
   long long occluded = 0;                 // truly occluded region points
   long long occluded_coloured = 0;        // ... flagged visible (took a colour)
   double max_visible_colour_error = 0.0;  // of the right ones, RGB distance to the paint
+  // The counts of `other` added (the scores of several scenes as one).
+  FusionScore& operator+=(const FusionScore& other) {
+    visible += other.visible;
+    visible_right += other.visible_right;
+    visible_flagged += other.visible_flagged;
+    occluded += other.occluded;
+    occluded_coloured += other.occluded_coloured;
+    max_visible_colour_error = std::max(max_visible_colour_error, other.max_visible_colour_error);
+    return *this;
+  }
   double VisibleRightFraction() const {
     return visible > 0 ? static_cast<double>(visible_right) / visible : 0.0;
   }

@@ -16,21 +16,12 @@
 #include "regcal/region/common_visibility.h"
 #include "regcal/region/lidar_region.h"
 #include "regcal/region/region_overlap.h"
+#include "regcal/solver/edge_alignment.h"
 
 namespace regcal {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// Image shift (pixels) of a rotation by one degree near the optical axis.
-double PixelsPerDegree(const Camera& camera) {
-  const double step = DegToRad(1.0);
-  Eigen::Vector2d a, b;
-  if (!camera.Project(Eigen::Vector3d(0, 0, 1), &a) ||
-      !camera.Project(Eigen::Vector3d(std::sin(step), 0, std::cos(step)), &b))
-    return 1.0;
-  return std::max(1e-3, (b - a).norm());
-}
 
 bool InImage(const Camera& camera, const Eigen::Vector2d& uv) {
   return uv.x() >= 0 && uv.y() >= 0 && uv.x() <= camera.width - 1 && uv.y() <= camera.height - 1;
@@ -332,7 +323,7 @@ FrameCheck CheckFrameCalibration(const Camera& camera, const CheckFrame& frame,
                   (m < frame.mask_names.size() ? frame.mask_names[m] : std::to_string(m)) +
                   "' is not of the camera's size (" + std::to_string(camera.width) + "x" +
                   std::to_string(camera.height) + "); give masks made from this image");
-  const double ppd = PixelsPerDegree(camera);
+  const double ppd = EdgePixelsPerDegree(camera);
   const double tau = std::clamp(options.tau_deg * ppd, options.min_tau_px, options.tau_px);
 
   // Image edges and the sweep's edges seen at the pose.

@@ -45,16 +45,6 @@ std::string SegmentName(const std::vector<CloudSegment>& segments, size_t k) {
   return SegmentKindName(segments[k].kind) + " " + std::to_string(k);
 }
 
-// Image shift (pixels) of a rotation by `deg` near the optical axis.
-double PixelsPerDegree(const Camera& camera) {
-  const double step = 1.0 * kPi / 180.0;
-  Eigen::Vector2d a, b;
-  if (!camera.Project(Eigen::Vector3d(0, 0, 1), &a) ||
-      !camera.Project(Eigen::Vector3d(std::sin(step), 0, std::cos(step)), &b))
-    return 0.0;
-  return (b - a).norm();
-}
-
 double RotationDeg(const Rigid3d& a, const Rigid3d& b) {
   return a.rotation.angularDistance(b.rotation) * 180.0 / kPi;
 }
@@ -681,7 +671,7 @@ RecordingCalibration CalibrateRecording(const Camera& camera,
     solve.prior_rotation_deg = options.initial_error_deg;
     solve.prior_translation_m = options.initial_translation_error_m;
   }
-  const double pixels_per_degree = PixelsPerDegree(camera);
+  const double pixels_per_degree = PixelsPerDegreeNearAxis(camera);
   double radius =
       std::max(options.pairing.search_radius_px, pixels_per_degree * options.initial_error_deg);
   Rigid3d pose = initial_cam_from_lidar;

@@ -9,16 +9,6 @@
 namespace regcal {
 namespace {
 
-// Image shift (pixels) of a rotation by one degree near the optical axis.
-double PixelsPerDegree(const Camera& camera) {
-  const double step = DegToRad(1.0);
-  Eigen::Vector2d a, b;
-  if (!camera.Project(Eigen::Vector3d(0, 0, 1), &a) ||
-      !camera.Project(Eigen::Vector3d(std::sin(step), 0, std::cos(step)), &b))
-    return 1.0;
-  return std::max(1e-3, (b - a).norm());
-}
-
 // E of the points q_i (already in the camera's axes at the start, relative to
 // the camera centre) rotated by exp(delta).
 double Cost(const Camera& camera, const cv::Mat1f& distance, const std::vector<Eigen::Vector3d>& q,
@@ -44,6 +34,11 @@ double Cost(const Camera& camera, const cv::Mat1f& distance, const std::vector<E
 }
 
 }  // namespace
+
+double EdgePixelsPerDegree(const Camera& camera) {
+  const double pixels = PixelsPerDegreeNearAxis(camera);
+  return pixels > 0.0 ? std::max(1e-3, pixels) : 1.0;
+}
 
 cv::Mat1f MaskOutlineDistance(const std::vector<cv::Mat1b>& masks, cv::Size size) {
   // 0 on outline pixels, 255 elsewhere (distanceTransform measures to zeros).
@@ -101,7 +96,7 @@ EdgeAlignment AlignEdgesToMasks(const Camera& camera, const cv::Mat1f& outline_d
   out.cost = out.cost_start;
   if (q.size() < 50) return out;
 
-  const double ppd = PixelsPerDegree(camera);
+  const double ppd = EdgePixelsPerDegree(camera);
   auto tau_for = [&](double step_deg) { return std::max(options.final_tau_px, step_deg * ppd); };
   // 1. Grid over rotations about the camera axes.
   const double g = DegToRad(options.grid_step_deg);

@@ -34,6 +34,11 @@ namespace regcal {
 // the image's border is no outline). Masks of the camera's size, 0/255.
 cv::Mat1f MaskOutlineDistance(const std::vector<cv::Mat1b>& masks, cv::Size size);
 
+// The pixels per degree that set tau from an angle: PixelsPerDegreeNearAxis
+// (camera/camera.h), at least 1e-3, and 1 when the optical axis does not
+// project.
+double EdgePixelsPerDegree(const Camera& camera);
+
 struct EdgeAlignmentOptions {
   // Half-width of the rotation grid about each camera axis (degrees) and
   // its step.

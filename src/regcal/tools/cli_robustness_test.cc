@@ -37,8 +37,7 @@
 #include "regcal/io/cloud_io.h"
 #include "regcal/io/io_test_util.h"
 #include "regcal/io/mesh_io.h"
-
-extern char** environ;
+#include "regcal/tools/cli_test_util.h"
 
 namespace regcal {
 namespace {
@@ -63,25 +62,6 @@ struct RunResult {
     return lines;
   }
 };
-
-// Starts REGCAL_CLI with `args`, stdout and stderr into files of `log_dir`.
-pid_t Start(const std::vector<std::string>& args, const std::string& log_dir) {
-  std::vector<std::string> full = {REGCAL_CLI};
-  full.insert(full.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : full) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  const std::string out = log_dir + "/stdout.txt", err = log_dir + "/stderr.txt";
-  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  EXPECT_EQ(rc, 0) << "cannot start " << REGCAL_CLI;
-  return rc == 0 ? pid : -1;
-}
 
 RunResult Wait(pid_t pid, const std::string& log_dir) {
   RunResult result;
@@ -108,7 +88,7 @@ class CliRobustness : public ::testing::Test {
   }
 
   RunResult Run(const std::vector<std::string>& args) {
-    return Wait(Start(args, logs_.path().string()), logs_.path().string());
+    return Wait(test::StartCli(args, logs_.path().string()), logs_.path().string());
   }
 
   // A 960x600 pinhole scene of 5 regions seen by a simulated spinning lidar,
@@ -401,7 +381,7 @@ TEST_F(CliRobustness, InterruptLeavesNoPartialFile) {
   int interrupted = 0;
   for (int k = 0; k < 12; ++k) {
     const int signal_number = k % 2 == 0 ? SIGINT : SIGTERM;
-    const pid_t pid = Start(args, logs_.path().string());
+    const pid_t pid = test::StartCli(args, logs_.path().string());
     ASSERT_GT(pid, 0);
     std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(run_ms * (k + 1) / 13));
     ::kill(pid, signal_number);

@@ -17,8 +17,7 @@
 #include <vector>
 
 #include "regcal/io/io_test_util.h"
-
-extern char** environ;
+#include "regcal/tools/cli_test_util.h"
 
 namespace regcal {
 namespace {
@@ -33,21 +32,9 @@ struct Peak {
 // Runs REGCAL_CLI with `args` (output into `log_dir`) and returns its exit
 // code and peak resident memory (wait4's rusage of the child).
 Peak RunMeasured(const std::vector<std::string>& args, const std::string& log_dir) {
-  std::vector<std::string> full = {REGCAL_CLI};
-  full.insert(full.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : full) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  const std::string out = log_dir + "/stdout.txt", err = log_dir + "/stderr.txt";
-  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
+  const pid_t pid = test::StartCli(args, log_dir);
   Peak peak;
-  if (rc != 0) return peak;
+  if (pid < 0) return peak;
   int status = 0;
   struct rusage usage {};
   if (wait4(pid, &status, 0, &usage) == pid && WIFEXITED(status)) {
